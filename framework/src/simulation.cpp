@@ -84,7 +84,12 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
       .choice("remainder", "none", {"explicit", "none"},
               "implicit only: explicit: add eq. 14 minus the Morris operator (both with v^n), so the converged "
               "operator is eq. 14; none: generalised-Newtonian div(eta grad v) only")
-      .real("max_residual", 1e-4, "-", Range::open(0.0, 1.0), "implicit solve: accepted relative residual");
+      .real("max_residual", 1e-4, "-", Range::open(0.0, 1.0), "implicit solve: accepted relative residual")
+      .choice("surface_pressure", "half_layer", {"half_layer", "zero"},
+              "pressure the rheology sees on free-surface particles: half_layer: max(p, rho0 |g| dx / 2), the "
+              "overburden at the centre of a surface particle, whose Dirichlet p = 0 sits dx / 2 below the true "
+              "surface; zero: the PPE's p = 0 as it stands, which makes a layer one or two particles thick "
+              "frictionless (pressure-dependent laws only; the PPE and the corrector are unchanged)");
   b.emplace_back("stress", stress);
   ParamDecl shift;
   shift.boolean("enabled", true, "shift particles after each step along -grad C (Fickian shifting)")
@@ -260,6 +265,7 @@ struct Simulation::Impl {
     free_surface = make<FreeSurface>("free_surface", "free_surface_density");
     solver = make<PressureSolver>("pressure_solver", "eigen");
     implicit_stress = stress_p.string("integration") == "implicit";
+    surface_half_layer_ = stress_p.string("surface_pressure") == "half_layer";
     if (implicit_stress) {
       const std::string type = input.type_of("pressure_solver", "eigen");
       ParamDecl d;
@@ -381,8 +387,20 @@ struct Simulation::Impl {
 
   void compute_stress() {
     auto t = times.time("rheology");
-    rheology->stress(s);
     auto& ps = s.particles;
+    // free-surface particles (flags of the last projection): the rheology sees the overburden of half a particle
+    // layer instead of the Dirichlet p = 0; the solved pressure is put back right after the call
+    surface_saved_.clear();
+    if (surface_half_layer_) {
+      const Real p_surface = 0.5 * s.rho0 * s.gravity.norm() * s.dx;
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        if (is_material(ps.kind[i]) && ps.free_surface[i] && ps.p[i] < p_surface) {
+          surface_saved_.emplace_back(i, ps.p[i]);
+          ps.p[i] = p_surface;
+        }
+    }
+    rheology->stress(s);
+    for (const auto& [i, p] : surface_saved_) ps.p[i] = p;
     for (std::size_t i = 0; i < ps.size(); ++i)
       if (!shear_use[i]) ps.tau[i].setZero(), ps.eta[i] = 0.0;
   }
@@ -637,6 +655,8 @@ struct Simulation::Impl {
       }
     }
   }
+  bool surface_half_layer_ = true;
+  std::vector<std::pair<std::size_t, Real>> surface_saved_;
   bool per_pair_walls_ = false;
   bool no_tension_ = false;
   static constexpr Real kWallShareLagged = 0.5, kWallShareImplicit = 0.7;

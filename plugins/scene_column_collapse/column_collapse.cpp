@@ -108,7 +108,8 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   st.start_time = 0;
   st.particles = n0;
   stages_.push_back(st);
-  strays_ = std::max<std::size_t>(3, static_cast<std::size_t>(columns_ * rows_of(a, s.dx)) / 1000);
+  // detached groups (gap wider than the kernel support) of at most 0.5% of the column each are not the front
+  strays_ = std::max<std::size_t>(3, static_cast<std::size_t>(columns_ * rows_of(a, s.dx)) / 200);
   // Bed length from the expected runout: twice the Lube law on a horizontal bed, more on slopes (the flow
   // accelerates where tan(theta) approaches the friction), at least 2 d_i. A front reaching the end stops the run.
   if (bed_length_ <= 0) {

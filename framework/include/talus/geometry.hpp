@@ -2,6 +2,8 @@
 /// Small geometry helpers for scene plug-ins: lattice filling and a robust front position.
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <vector>
 
 #include "talus/state.hpp"
@@ -22,18 +24,28 @@ inline std::size_t fill_rectangle(ParticleSet& ps, const Vec& lo, const Vec& hi,
   return added;
 }
 
-/// Front position along axis `axis`: the largest coordinate of the material particles after discarding the
-/// `strays` outermost ones (a few detached grains must not define the front), plus half a spacing (the particle
-/// stands for a cell of width dx). Returns NaN if there is no material.
+/// Front position along axis `axis`: the largest coordinate of the material particles that belong to the flow, plus
+/// half a spacing (the particle stands for a cell of width dx). Detached grains are skipped: walking from the
+/// foremost particle backwards along the axis, a group of at most `strays` particles that is separated from
+/// everything behind it by a gap wider than the kernel support 2h (so that it cannot interact with the flow) is
+/// discarded, however many such groups there are; the first larger or connected group defines the front. A jet or
+/// a tongue of more than `strays` particles counts. Returns NaN if there is no material.
 inline Real front_position(const State& s, int axis = 0, std::size_t strays = 3) {
   std::vector<Real> c;
   c.reserve(s.particles.size());
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     if (is_material(s.particles.kind[i])) c.push_back(s.particles.x[i][axis]);
   if (c.empty()) return std::numeric_limits<Real>::quiet_NaN();
-  const std::size_t k = std::min(strays, c.size() - 1);
-  std::nth_element(c.begin(), c.begin() + k, c.end(), std::greater<Real>());
-  return c[k] + 0.5 * s.dx;
+  std::sort(c.begin(), c.end(), std::greater<Real>());
+  const Real gap = 2.0 * s.h;
+  std::size_t i = 0;
+  while (i + 1 < c.size()) {
+    std::size_t j = i;  // the group c[i..j]: consecutive coordinates no more than `gap` apart
+    while (j + 1 < c.size() && c[j] - c[j + 1] <= gap) ++j;
+    if (j + 1 == c.size() || j - i + 1 > strays) break;  // the bulk, or a group too large to be strays
+    i = j + 1;
+  }
+  return c[i] + 0.5 * s.dx;
 }
 
 }  // namespace talus::geometry
