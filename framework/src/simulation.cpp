@@ -307,6 +307,7 @@ struct Simulation::Impl {
     if (rebuilds % static_cast<std::size_t>(sph_p.integer("sort_interval")) == 0) {
       std::vector<Index> perm = search.cell_order(ps.x, s.domain, support + skin);
       ps.permute(perm);
+      ++ordering_counter_;
     }
     search.build(ps.x, s.domain, support + skin, s.pairs);
     x_at_build = ps.x;
@@ -320,6 +321,8 @@ struct Simulation::Impl {
   void build_pattern() {
     const std::size_t n = s.particles.size();
     const auto& P = s.pairs;
+    if (n != A.n) ++ordering_counter_;  // particles added (release stage) or removed: rows mean other particles
+    A.ordering_id = ordering_counter_;
     A.n = n;
     A.row_ptr.assign(n + 1, 0);
     A.col.resize(P.pairs() + n);
@@ -485,6 +488,7 @@ struct Simulation::Impl {
       M.col = A.col;
       M.val.assign(A.val.size(), 0.0);
       M.pattern_id = A.pattern_id;
+      M.ordering_id = A.ordering_id;
     }
     rhs_v.resize(n);
     morris_v.resize(n);
@@ -655,6 +659,7 @@ struct Simulation::Impl {
       }
     }
   }
+  std::uint64_t ordering_counter_ = 1;
   bool surface_half_layer_ = true;
   std::vector<std::pair<std::size_t, Real>> surface_saved_;
   bool per_pair_walls_ = false;
@@ -850,7 +855,7 @@ struct Simulation::Impl {
   void advance() {
     bool changed = boundary->update(s);
     changed = scene->update(s) || changed;
-    if (changed) need_rebuild = true;
+    if (changed) need_rebuild = true, ++ordering_counter_;  // the particle set changed: rows may mean other particles
     update_neighbours();
     mark_shear_participants();
     refresh_geometry(shear_use);         // kernel at x^t, correction over the shear participants

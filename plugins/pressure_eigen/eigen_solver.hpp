@@ -11,7 +11,11 @@
 ///   diagonal             Jacobi (`DiagonalPreconditioner`): no set-up, ~5x more iterations.
 ///
 /// Cost model: A is used in place (no copy: the CSR arrays of a symmetric matrix are its CSC arrays). A new pattern
-/// (`pattern_id` changed) runs the symbolic analysis; every call refactorises the preconditioner for the new values.
+/// (`pattern_id` changed) runs the symbolic analysis; every call refactorises the preconditioner for the new values
+/// unless `refactor_interval` > 1, which keeps a stale IC factor while the rows stand for the same particles
+/// (`ordering_id`) and CG does not slow down by more than `refactor_growth` (opt-in: slower on the collapses).
+/// CG itself is a plain PCG loop over Eigen vectors (Eigen's ConjugateGradient keeps its preconditioner inside,
+/// so it cannot run with a factor of an earlier matrix); same stopping rule as Eigen's.
 /// The matrix-vector product runs on `threads` OpenMP threads (Eigen::setNbThreads for the duration of the solve;
 /// default 1: the IC triangular solves are serial anyway, and a threaded product on a busy machine costs more than it
 /// gains at these sizes).

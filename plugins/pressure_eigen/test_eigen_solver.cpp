@@ -87,6 +87,31 @@ TEST_P(EigenSolverTest, PatternChangeIsSolvedForTheNewPattern) {
   EXPECT_LE(relative_residual(A3, b3, x3), 1e-8);
 }
 
+TEST_P(EigenSolverTest, StaleFactorOfTheSameRowsStillReachesTheToleranceForNewValuesAndPattern) {
+  EigenSolver solver(params({{"refactor_interval", 10LL}}));
+  SparseSystem A1 = ppe_test::sph_pressure_system({.pattern_id = 1});
+  A1.ordering_id = 7;
+  const std::vector<double> b = ppe_test::random_rhs(A1);
+  std::vector<double> x(A1.n, 0.0);
+  ASSERT_TRUE(solver.solve(A1, b, x).converged);
+  // new values, then a new pattern of the same rows (ordering_id unchanged): the factor of A1 may be kept, the
+  // answer must be the solution of the new matrix all the same
+  SparseSystem A2 = ppe_test::sph_pressure_system({.jitter = 0.05, .pattern_id = 1});
+  A2.ordering_id = 7;
+  A2.values_id = 2;
+  std::vector<double> x2 = x;
+  SolveStats s = solver.solve(A2, b, x2);
+  EXPECT_TRUE(s.converged) << s.message;
+  EXPECT_LE(relative_residual(A2, b, x2), 1e-8);
+  EXPECT_GT(relative_residual(A1, b, x2), 1e-6) << "the solve used the old values";
+  SparseSystem A3 = ppe_test::sph_pressure_system({.h_over_dx = 1.5, .pattern_id = 2});
+  A3.ordering_id = 7;
+  std::vector<double> x3 = x2;
+  s = solver.solve(A3, b, x3);
+  EXPECT_TRUE(s.converged) << s.message;
+  EXPECT_LE(relative_residual(A3, b, x3), 1e-8);
+}
+
 TEST_P(EigenSolverTest, TooFewIterationsReportNonConvergence) {
   const SparseSystem A = ppe_test::sph_pressure_system({});
   const std::vector<double> b = ppe_test::random_rhs(A);

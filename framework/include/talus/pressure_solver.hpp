@@ -20,6 +20,12 @@ struct SparseSystem {
   /// Changes whenever `val` is rewritten; a solver may keep its preconditioner while pattern_id and values_id are both
   /// unchanged (e.g. the two velocity components of the implicit stress solve). 0 means "unknown": always refresh.
   std::uint64_t values_id = 0;
+  /// Changes whenever the mapping of rows to particles changes (particles re-sorted, added or removed). While it is
+  /// unchanged a solver may keep a preconditioner built for an earlier pattern or earlier values: the rows still stand
+  /// for the same particles, which have moved little, so the old factor is a stale but symmetric positive definite
+  /// preconditioner (CG still converges to the tolerance; it may need more iterations). 0 means "unknown": a new
+  /// pattern always gets a new preconditioner.
+  std::uint64_t ordering_id = 0;
 };
 
 struct SolveStats {
