@@ -12,7 +12,7 @@ examples/collapse/column_collapse.yaml --set ...`, so every number here can be r
 import argparse, concurrent.futures, csv, datetime, json, math, os, pathlib, platform, subprocess, sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-TALUS = ROOT / "build" / "bin" / "talus"
+TALUS = pathlib.Path(os.environ.get("TALUS_EXE", ROOT / "build" / "bin" / "talus"))
 SCENE = ROOT / "examples" / "collapse" / "column_collapse.yaml"
 RUNS = ROOT / "results" / "validation"
 DOCS = ROOT / "docs"
@@ -237,11 +237,205 @@ def fig23(md):
     velocity_snapshots(md, "fig3_tall", 0.415, [0.02, 0.2, 0.5, 1.0])
 
 
+
+D_SR = 0.048  # Table 2: half-width of the symmetric columns [m]
+TABLE2 = [("1 column", [3.0]), ("2 steps (2.375 + 0.625)", [2.375, 0.625]), ("2 steps (1.7188 + 1.2812)", [1.7188, 1.2812]),
+          ("5 steps", [1.0] + [0.5] * 4), ("10 steps", [0.4688] + [0.2812] * 9)]
+
+
+def slow_case(name, schedule, resolution, extra=None):
+    sets = {"scene.column.width": D_SR, "scene.release": "symmetric", "scene.resolution": resolution,
+            "scene.release_schedule": "[" + ", ".join(f"{x:g}" for x in schedule) + "]",
+            "scene.end_time": 40.0, "output.interval": 0.5}
+    sets.update(mohr_coulomb(31))
+    sets.update(extra or {})
+    return Case(name, sets, "MC 31°")
+
+
+def read_profile(case):
+    p = RUNS / case.name / "deposit_profile.csv"
+    if not p.exists():
+        return []
+    return [(float(r["x"]), float(r["height"])) for r in csv.DictReader(open(p))]
+
+
+def half_profile(rows):
+    return [(x, h) for x, h in rows if x >= 0]
+
+
+def profile_difference(p1, p2):
+    """Largest height difference between two profiles on the same bins (x rounded to the bin)."""
+    d1 = {round(x, 6): h for x, h in p1}
+    d2 = {round(x, 6): h for x, h in p2}
+    keys = set(d1) | set(d2)
+    return max((abs(d1.get(k, 0.0) - d2.get(k, 0.0)) for k in keys), default=float("nan"))
+
+
+def sr_resolution():
+    return max(8, int(round(32 * ARGS.scale)))
+
+
+def table2(md):
+    res_n = sr_resolution()
+    cases = [slow_case(f"t2_{i}", sch, res_n) for i, (_, sch) in enumerate(TABLE2)]
+    res = run_all(cases)
+    md += ["## Table 2 / Fig. 7: slowly released symmetric columns (Mohr–Coulomb 31°, total a = 3)", "",
+           f"d_i = {D_SR} m (half-width), {res_n} particles across d_i; each part is added on the deposit at rest. "
+           "θ_s: slope of the final flank between 10% and 90% of the largest height; relation "
+           "Δd/d_i = sqrt(2a/tan θ_s) − 1 (reference README §2).", "",
+           "| release | stages | Δd/d_i | θ_s [°] | relation at θ_s | deviation | h_∞/d_i | particles | steps | simulated [s] | wall [s] | status |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    profiles = {}
+    for (label, sch), c, s in zip(TABLE2, cases, res):
+        if s is None:
+            md.append(f"| {label} | {len(sch)} | — | — | — | — | — " + row_text(s))
+            continue
+        r = s["results"]
+        th = r.get("slope_angle") or float("nan")
+        rel = r.get("slow_release_runout_normalised") or float("nan")
+        ro = r.get("runout_normalised") or float("nan")
+        dev = (ro / rel - 1) * 100 if rel == rel and ro == ro else float("nan")
+        md.append(f"| {label} | {int(r.get('stages', 0))}/{len(sch)} | {ro:.3f} | {th:.1f} | {rel:.3f} | {dev:+.1f}% | "
+                  f"{(r.get('final_height_normalised') or float('nan')):.3f} " + row_text(s))
+        prof = half_profile(read_profile(c))
+        profiles[label] = prof
+        ax.plot([p[0] / D_SR for p in prof], [p[1] / D_SR for p in prof], lw=1, label=label)
+    ax.set_xlabel("x / d_i")
+    ax.set_ylabel("height / d_i")
+    ax.set_aspect("equal")
+    ax.legend(fontsize=7)
+    stamp(fig, "python3 scripts/validate_paper.py --only table2")
+    fig.tight_layout()
+    fig.savefig(DOCS / "fig7_slow_release_profiles.png", dpi=130)
+    md += ["", "![Fig. 7](fig7_slow_release_profiles.png)", ""]
+    if "5 steps" in profiles and "10 steps" in profiles:
+        dx = D_SR / res_n
+        d = profile_difference(profiles["5 steps"], profiles["10 steps"])
+        md += [f"Largest height difference between the 5-step and 10-step final profiles: {d * 1000:.2f} mm = "
+               f"{d / dx:.2f} particle spacings (target: at most 2).", ""]
+
+
+FIG8_A = [1, 2, 3, 5, 8]
+
+
+def fig8(md):
+    res_n = max(8, int(round(24 * ARGS.scale)))
+    sudden = [slow_case(f"f8_sudden_a{a}", [float(a)], res_n) for a in FIG8_A]
+    slow = [slow_case(f"f8_slow_a{a}", [min(1.0, a)] + [0.5] * int(round((a - min(1.0, a)) / 0.5)), res_n)
+            for a in FIG8_A]
+    res = run_all(sudden + slow)
+    rs, rl = res[:len(FIG8_A)], res[len(FIG8_A):]
+    md += ["## Fig. 8: sudden collapse against slow release (symmetric, Mohr–Coulomb 31°)", "",
+           f"d_i = {D_SR} m (half-width), {res_n} particles across d_i; slow release: a first part of aspect ratio "
+           "min(1, a), then parts of 0.5.", "",
+           "| a | sudden Δd/d_i | slow Δd/d_i | gap (sudden/slow − 1) | θ_s slow [°] | relation at θ_s | Lube | wall sudden [s] | wall slow [s] |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    xs, ys_s, ys_l, ys_rel = [], [], [], []
+    for a, s1, s2 in zip(FIG8_A, rs, rl):
+        r1 = (s1 or {}).get("results", {})
+        r2 = (s2 or {}).get("results", {})
+        a1 = r1.get("runout_normalised") or float("nan")
+        a2 = r2.get("runout_normalised") or float("nan")
+        th = r2.get("slope_angle") or float("nan")
+        rel = r2.get("slow_release_runout_normalised") or float("nan")
+        w1 = s1["wall_time"]["total"] if s1 else float("nan")
+        w2 = s2["wall_time"]["total"] if s2 else float("nan")
+        md.append(f"| {a} | {a1:.3f} | {a2:.3f} | {(a1 / a2 - 1) * 100:+.1f}% | {th:.1f} | {rel:.3f} | {lube(a):.3f} | "
+                  f"{w1:.0f} | {w2:.0f} |")
+        xs.append(a), ys_s.append(a1), ys_l.append(a2), ys_rel.append(rel)
+    aa = [x / 10 for x in range(5, 90)]
+    ax.plot(aa, [lube(x) for x in aa], "k--", lw=0.8, label="Lube et al. 2005")
+    ax.plot(aa, [slow_release(x) for x in aa], "k:", lw=0.8, label="slow-release relation, θ_s = 31°")
+    ax.plot(xs, ys_s, "o-", label="sudden (Talus)")
+    ax.plot(xs, ys_l, "s-", label="slow release (Talus)")
+    ax.plot(xs, ys_rel, "x", label="relation at measured θ_s")
+    ax.set_xlabel("a")
+    ax.set_ylabel("Δd / d_i")
+    ax.legend(fontsize=8)
+    stamp(fig, "python3 scripts/validate_paper.py --only fig8")
+    fig.tight_layout()
+    fig.savefig(DOCS / "fig8_sudden_vs_slow.png", dpi=130)
+    md += ["", "![Fig. 8](fig8_sudden_vs_slow.png)", ""]
+
+
+def resolution(md):
+    rows = [16, 32, 64]
+    cases = [collapse(f"res_a2_muI_{n}", 1.999, 0.1663, 8192, MU_I, "μ(I)",
+                      extra={"scene.particles": 0, "scene.resolution": n}) for n in rows]
+    res = run_all(cases)
+    md += ["## Resolution: a = 1.999, μ(I)", "",
+           "Speed target: the paper's resolution (64 across, 8192 particles) to rest in at most 60 s of wall time.", "",
+           "| across d_i | Δd/d_i | Lube | h_∞/d_i | t_rest [s] | particles | steps | simulated [s] | wall [s] | status |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for n, s in zip(rows, res):
+        r = (s or {}).get("results", {})
+        md.append(f"| {n} | {(r.get('runout_normalised') or float('nan')):.3f} | {lube(1.999):.3f} | "
+                  f"{(r.get('final_height_normalised') or float('nan')):.3f} | "
+                  f"{(r.get('time_to_rest') or float('nan')):.3f} " + row_text(s))
+    md.append("")
+
+
+def regularisation(md):
+    n = max(8, int(round(64 * ARGS.scale)))
+    cases = [collapse(f"reg_a2_{lab}_{lam:g}", 1.999, 0.1663, 8192, dict(sets, **{"rheology.regularisation_rate": lam}), lab,
+                      extra={"scene.particles": 0, "scene.resolution": n})
+             for lab, sets in (("muI", MU_I), ("MC31", mohr_coulomb(31))) for lam in (0.1, 0.01)]
+    res = run_all(cases)
+    md += ["## Regularisation: a = 1.999, λ = 0.1 s⁻¹ (default) against 0.01 s⁻¹ (10× stricter)", "",
+           f"{n} particles across d_i. Target: runout changes by less than 3%.", "",
+           "| model | λ [1/s] | Δd/d_i | change | particles | steps | simulated [s] | wall [s] | status |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for k in (0, 2):
+        base = (res[k] or {}).get("results", {}).get("runout_normalised") or float("nan")
+        for j in (k, k + 1):
+            c, s = cases[j], res[j]
+            v = (s or {}).get("results", {}).get("runout_normalised") or float("nan")
+            md.append(f"| {c.model} | {c.sets['rheology.regularisation_rate']} | {v:.3f} | {(v / base - 1) * 100:+.1f}% "
+                      + row_text(s))
+    md.append("")
+
+
+def integration(md):
+    n = max(8, int(round(32 * ARGS.scale)))
+    cases = [collapse(f"int_a2_{m}", 1.999, 0.1663, 8192, MU_I, "μ(I)",
+                      extra={"scene.particles": 0, "scene.resolution": n, "stress.integration": m,
+                             "scene.end_time": 0.05 if m == "explicit" else 3.0, "time.dt_min": 1e-12})
+             for m in ("implicit", "explicit")]
+    res = run_all(cases)
+    md += ["## Explicit against semi-implicit stress: a = 1.999, μ(I)", "",
+           f"{n} particles across d_i; the explicit run is limited to 0.05 s of flow (its viscous limit binds).", "",
+           "| stress | median dt [s] | min dt [s] | binding limits | Δd/d_i | particles | steps | simulated [s] | wall [s] | status |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for c, s in zip(cases, res):
+        if s is None:
+            md.append(f"| {c.sets['stress.integration']} | — | — | — | — " + row_text(s))
+            continue
+        ts = s["time_step"]
+        md.append(f"| {c.sets['stress.integration']} | {ts['median']:.2e} | {ts['min']:.2e} | "
+                  f"{ts.get('binding_limit_counts')} | {(s['results'].get('runout_normalised') or float('nan')):.3f} "
+                  + row_text(s))
+    md.append("")
+
+PARTS = {"fig5": fig5, "fig6": fig6, "fig4": fig4, "fig23": fig23, "table2": table2, "fig8": fig8,
+         "resolution": resolution, "regularisation": regularisation, "integration": integration}
+ALL = ",".join(PARTS)
+
+
+def commit():
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True).stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
 def main():
     global ARGS
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scale", type=float, default=1.0, help="particles across the width relative to the paper")
-    ap.add_argument("--only", default="fig5,fig6,fig4,fig23")
+    ap.add_argument("--only", default=ALL)
     ap.add_argument("--jobs", type=int, default=2, help="runs at once")
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run")
     ap.add_argument("--rerun", action="store_true", help="rerun cases that already have results")
@@ -250,10 +444,10 @@ def main():
     md = ["# Validation: He & Liang column collapses", "",
           f"Command: `python3 scripts/validate_paper.py --scale {ARGS.scale} --only {ARGS.only}`  ",
           f"Machine: {platform.node()}, {os.cpu_count()} cores; date {datetime.date.today().isoformat()}; "
-          f"{ARGS.jobs} runs at once, {ARGS.threads} OpenMP thread(s) each.", ""]
+          f"{ARGS.jobs} runs at once, {ARGS.threads} OpenMP thread(s) each; Talus commit {commit()}.", ""]
     for part in ARGS.only.split(","):
-        {"fig5": fig5, "fig6": fig6, "fig4": fig4, "fig23": fig23}[part](md)
-    out = DOCS / ("validation.md" if ARGS.only == "fig5,fig6,fig4,fig23" else f"validation_{ARGS.only.replace(',', '_')}.md")
+        PARTS[part](md)
+    out = DOCS / ("validation.md" if ARGS.only == ALL else f"validation_{ARGS.only.replace(',', '_')}.md")
     out.write_text("\n".join(md) + "\n")
     print("wrote", out)
 
