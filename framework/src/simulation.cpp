@@ -40,6 +40,10 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
             "Verlet skin as a fraction of the kernel support; the list is rebuilt when a particle moved half of it")
       .integer("sort_interval", 20, Range::closed(1, 1e9), "re-sort particles by cell every this many list rebuilds")
       .boolean("gradient_correction", true, "use the corrected kernel gradient L_a grad W_ab (eqs. 7-8)")
+      .real("correction_floor", 0.25, "-", Range::closed(0.0, 1.0),
+            "eigenvalues of the correction matrix B (eq. 8) below this are raised to it, so L = B^-1 amplifies a "
+            "gradient at most ~1/floor (0.25: up to a corner's quarter support); 0 = eq. 8 as it stands, which "
+            "lets particles with one or two neighbours be ejected")
       .real("laplacian_regularisation", 0.01, "-", Range::open(0.0, 1.0),
             "eta^2/h^2 in the denominator |x_ab|^2 + eta^2 of the approximate Laplacian (eq. 19)")
       .choice("pressure_gradient", "difference", {"symmetric", "difference"},
@@ -66,7 +70,10 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
       .real("diagnostics_interval", 0.0, "s", Range::non_negative(),
             "simulated time between rows of diagnostics.csv; 0 = every 10 steps")
       .boolean("vtk", true, "write VTK frames (.vtu + .pvd)")
-      .boolean("csv_frames", false, "also write each frame as CSV (frames/particles_NNNNN.csv) for scripts");
+      .boolean("csv_frames", false, "also write each frame as CSV (frames/particles_NNNNN.csv) for scripts")
+      .real("flowing_speed", 0.01, "m/s", Range::non_negative(),
+            "VTK field `flowing`: 1 on material particles faster than this, 0 on static ones and on walls; 0 = no "
+            "such field");
   b.emplace_back("output", out);
   ParamDecl ppe;
   ppe.real("max_residual", 1e-4, "-", Range::open(0.0, 1.0),
@@ -354,7 +361,7 @@ struct Simulation::Impl {
   void refresh_geometry(std::span<const std::uint8_t> use) {
     auto t = times.time("kernel_and_correction");
     sph::update_pair_geometry(s, *kernel);
-    if (sph_p.boolean("gradient_correction")) sph::correct_gradients(s, use);
+    if (sph_p.boolean("gradient_correction")) sph::correct_gradients(s, use, {}, sph_p.real("correction_floor"));
     else s.pairs.gradW_c = s.pairs.gradW;
   }
 
@@ -851,6 +858,15 @@ struct Simulation::Impl {
     }
   }
 
+  /// Static/flowing flag per particle for the VTK frames (output.flowing_speed).
+  void mark_flowing() {
+    const Real v0 = out_p.real("flowing_speed");
+    if (!(v0 > 0.0)) return;
+    auto& ps = s.particles;
+    auto& f = ps.has_scalar("flowing") ? ps.scalar("flowing") : ps.add_scalar("flowing");
+    for (std::size_t i = 0; i < ps.size(); ++i) f[i] = is_material(ps.kind[i]) && ps.v[i].norm() > v0 ? 1.0 : 0.0;
+  }
+
   /// One ISPH step.
   void advance() {
     bool changed = boundary->update(s);
@@ -1021,7 +1037,7 @@ struct Simulation::Impl {
       Real next_frame = frame_dt, next_diag = diag_dt;
       {
         auto t = times.time("output");
-        if (vtk) vtk->write(s);
+        if (vtk) mark_flowing(), vtk->write(s);
         if (out_p.boolean("csv_frames")) write_csv_frame(dir);
         csv->row(diag_row());
       }
@@ -1040,7 +1056,7 @@ struct Simulation::Impl {
           if (diag_dt > 0) next_diag += diag_dt * std::max(1.0, std::floor((s.time - next_diag) / diag_dt) + 1);
         }
         if (vtk && frame_dt > 0 && s.time >= next_frame) {
-          vtk->write(s);
+          mark_flowing(), vtk->write(s);
           if (out_p.boolean("csv_frames")) write_csv_frame(dir);
           next_frame += frame_dt * std::max(1.0, std::floor((s.time - next_frame) / frame_dt) + 1);
         }
@@ -1053,7 +1069,7 @@ struct Simulation::Impl {
       if (reason.empty()) reason = "reached end time " + fmt(end_time) + " s";
       {
         auto t = times.time("output");
-        if (vtk) vtk->write(s);
+        if (vtk) mark_flowing(), vtk->write(s);
         if (out_p.boolean("csv_frames")) write_csv_frame(dir);
         csv->row(diag_row());
       }
@@ -1064,7 +1080,7 @@ struct Simulation::Impl {
       reason = e.what();
       if (progress) progress->finish("failed: " + reason);
       try {
-        if (vtk) vtk->write(s);
+        if (vtk) mark_flowing(), vtk->write(s);
         if (out_p.boolean("csv_frames")) write_csv_frame(dir);  // the state at failure, for diagnosis
         if (csv) csv->row(diag_row());
       } catch (...) {

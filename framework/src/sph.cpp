@@ -59,7 +59,7 @@ void update_pair_geometry(State& s, const Kernel& kernel) {
   }
 }
 
-void correct_gradients(State& s, std::span<const std::uint8_t> use, std::span<Mat> L) {
+void correct_gradients(State& s, std::span<const std::uint8_t> use, std::span<Mat> L, Real floor) {
   PairList& pl = s.pairs;
   const ParticleSet& ps = s.particles;
   const std::size_t n = pl.n();
@@ -78,6 +78,11 @@ void correct_gradients(State& s, std::span<const std::uint8_t> use, std::span<Ma
       if (!enters(use, b)) continue;
       const Real Vb = ps.m[b] / ps.rho[b];
       B.noalias() -= Vb * pl.gradW[p] * pl.xab[p].transpose();
+    }
+    if (floor > 0.0) {
+      const Real m = 0.5 * (B(0, 0) + B(1, 1)), d = 0.5 * (B(0, 0) - B(1, 1)), o = 0.5 * (B(0, 1) + B(1, 0));
+      const Real lambda_min = m - std::sqrt(d * d + o * o);  // of the symmetric part (kDim = 2)
+      if (lambda_min < floor) B.diagonal().array() += floor - lambda_min;
     }
     const Real det = B.determinant();
     Mat La = Mat::Identity();

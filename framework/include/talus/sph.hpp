@@ -15,7 +15,12 @@ void update_pair_geometry(State& s, const Kernel& kernel);
 /// Only neighbours with use[b] != 0 enter the sum (pass an empty span for all). Where the matrix is near-singular
 /// (fewer neighbours than the dimension needs, e.g. an isolated particle) the uncorrected gradient is kept: L_a = I.
 /// `L` receives the matrices if non-empty.
-void correct_gradients(State& s, std::span<const std::uint8_t> use = {}, std::span<Mat> L = {});
+/// `floor` > 0 regularises sparse supports: eigenvalues of the symmetric part of B_a below `floor` are raised to it
+/// (B_a + max(0, floor - lambda_min) I is inverted), so the correction never amplifies a gradient by more than about
+/// 1 / floor. B_a = I for a full support, ~I/2 on a flat free surface, ~I/4 in a corner; a particle that has broken
+/// away from the flow with one or two neighbours has B_a ~ 0.1 and its unregularised L_a would multiply the noise of
+/// its neighbours' pressures tenfold (measured: ejections at twice the free-fall speed in tall collapses).
+void correct_gradients(State& s, std::span<const std::uint8_t> use = {}, std::span<Mat> L = {}, Real floor = 0.0);
 
 /// rho_sum_a = sum_b m_b W_ab + m_a W(0) over all neighbours (boundary particles included).
 void summation_density(State& s, Real w0);
