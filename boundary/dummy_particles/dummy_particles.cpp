@@ -13,7 +13,8 @@ void DummyParticles::declare(ParamDecl& d) {
   d.integer("layers", 3, Range::closed(1, 10),
             "layers of dummy particles behind each wall; needs layers*dx >= kernel support (2h = 2.6 dx by default)")
       .choice("slip", "no_slip", {"no_slip", "free_slip"},
-              "no_slip: walls enter shear sums with the wall velocity; free_slip: walls exert no shear stress")
+              "no_slip: walls enter shear sums with the wall velocity; free_slip: walls exert no shear stress "
+              "(symmetry planes a scene marks, WallSegment::symmetry, are free-slip either way)")
       .choice("pressure", "neumann", {"neumann", "neumann_pairwise", "adami2012", "ppe"},
               "neumann: one pressure per dummy particle, extrapolated from the material with the projection's Neumann "
               "condition along the wall normal and the material's own pressure gradient along the wall (lagged one "
@@ -107,10 +108,14 @@ void DummyParticles::build(const std::vector<WallSegment>& walls, State& s) {
                      " m thick, less than the kernel support 2h = " + std::to_string(2 * s.h) +
                      " m: material near the wall would see an incomplete support; use layers >= " +
                      std::to_string(static_cast<int>(std::ceil(2 * s.h / dx - 1e-9))));
-  // Fixed walls first, so that a gate overlapping a wall's corner leaves the wall's particles in place.
+  // Fixed walls first, so that a gate overlapping a wall's corner leaves the wall's particles in place; among them
+  // symmetry planes last: beyond a symmetry plane lies the mirror image of the material side, so where its layers
+  // overlap another wall's corner (the bed under the centre line) that wall continues there.
   std::vector<std::size_t> order;
   for (std::size_t w = 0; w < walls.size(); ++w)
-    if (!walls[w].gate) order.push_back(w);
+    if (!walls[w].gate && !walls[w].symmetry) order.push_back(w);
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    if (!walls[w].gate && walls[w].symmetry) order.push_back(w);
   for (std::size_t w = 0; w < walls.size(); ++w)
     if (walls[w].gate) order.push_back(w);
   std::set<std::pair<long long, long long>> taken;
@@ -130,6 +135,18 @@ void DummyParticles::build(const std::vector<WallSegment>& walls, State& s) {
         s.particles.add(x, seg.gate ? seg.velocity : Vec::Zero(), s.rho0 * dx * dx, s.rho0,
                         seg.gate ? Kind::gate : Kind::wall, static_cast<std::int32_t>(w));
       }
+  }
+  // symmetry planes are free-slip also when the other walls are no-slip: their particles carry free_slip = 1 and the
+  // framework leaves them out of the shear sums (Boundary::in_shear_sums), as the free_slip option does for all walls
+  if (std::any_of(walls.begin(), walls.end(), [](const WallSegment& w) { return w.symmetry; })) {
+    auto& free_slip = s.particles.add_scalar("free_slip", false);
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      const std::int32_t tag = s.particles.wall_tag[i];
+      free_slip[i] = !is_material(s.particles.kind[i]) && tag >= 0 && static_cast<std::size_t>(tag) < walls_.size() &&
+                             walls_[static_cast<std::size_t>(tag)].symmetry
+                         ? 1.0
+                         : 0.0;
+    }
   }
   if (neumann_) {  // pressure: neumann_pairwise
     // the framework continues the material's pressure into the wall pair by pair along this normal (see the

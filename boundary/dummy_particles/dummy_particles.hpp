@@ -26,6 +26,11 @@
 /// - Velocity: no_slip walls carry the wall velocity (0, or a gate's velocity) and enter the velocity-gradient and
 ///   stress sums like material, so the shear rate at the wall sees the wall at rest; free_slip walls are left out of
 ///   those sums (the corrected gradient makes the one-sided sums consistent), so they exert no shear stress.
+/// - Symmetry planes (WallSegment::symmetry, e.g. the centre line of a symmetric collapse run as a half domain) are
+///   free-slip whatever `slip` says: impermeable (the pressure condition sees them at rest like any wall), left out of
+///   the shear sums (particle field "free_slip" = 1, read by the framework), so the material slides along them without
+///   friction, as it does on the mirror plane of a full symmetric run. Where their layers overlap another fixed wall
+///   (the bed's corner under the centre line) that wall's particles stay: beyond the plane lies the mirror image.
 /// - Gates (WallSegment::gate) move with their velocity and are removed at their removal time (0 = at the start).
 /// References: Shao & Lo, Adv. Water Resour. 26 (2003) 787; Adami, Hu & Adams, J. Comput. Phys. 231 (2012) 7057.
 #include "talus/boundary.hpp"

@@ -359,12 +359,15 @@ struct Simulation::Impl {
   }
 
   // ---------------------------------------------------------------------------------------------- the physics
-  /// Which particles enter the velocity-gradient and stress-divergence sums: material always, walls if no-slip.
+  /// Which particles enter the velocity-gradient and stress-divergence sums: material always, walls if no-slip, except
+  /// boundary particles the boundary marked free-slip in the particle field "free_slip" (symmetry planes).
   void mark_shear_participants() {
     auto& ps = s.particles;
     shear_use.resize(ps.size());
     const bool walls = boundary->in_shear_sums();
-    for (std::size_t i = 0; i < ps.size(); ++i) shear_use[i] = is_material(ps.kind[i]) || walls;
+    const std::vector<Real>* free_slip = ps.has_scalar("free_slip") ? &ps.scalar("free_slip") : nullptr;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      shear_use[i] = is_material(ps.kind[i]) || (walls && !(free_slip && (*free_slip)[i] != 0.0));
   }
 
   /// Eq. 23: gamma_dot_a = sum_b V_b [(v_b - v_a) (x) gradW_c_ab + gradW_c_ab (x) (v_b - v_a)].

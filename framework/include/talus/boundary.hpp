@@ -17,6 +17,10 @@ struct WallSegment {
   bool gate = false;         ///< a removable/moving wall
   Real removal_time = 0.0;   ///< gate: removed at this time [s] (0 = at the start)
   Vec velocity = Vec::Zero();  ///< gate: velocity while present [m/s] (e.g. lifted)
+  /// A mirror-symmetry plane (e.g. the centre line of a symmetric collapse run as a half domain): free-slip whatever
+  /// the boundary's own slip option, i.e. impermeable but without shear stress on the material. Boundaries mark its
+  /// particles with the particle field "free_slip" (see Boundary::in_shear_sums).
+  bool symmetry = false;
 };
 
 class Boundary : public Module {
@@ -28,6 +32,8 @@ class Boundary : public Module {
   /// added or removed (the framework then rebuilds the neighbour list).
   virtual bool update(State& state) = 0;
   /// No-slip walls enter the velocity-gradient and stress sums with the wall velocity; free-slip walls do not.
+  /// Per particle: when in_shear_sums() is true, boundary particles whose scalar field "free_slip" (if the boundary
+  /// added one) is nonzero are left out of those sums all the same (symmetry planes, WallSegment::symmetry).
   virtual bool in_shear_sums() const = 0;
   /// True: boundary particles are unknowns of the pressure Poisson equation (zero source). False: the framework leaves
   /// them out and calls `set_pressure` after the solve.

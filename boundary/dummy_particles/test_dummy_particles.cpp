@@ -1,0 +1,86 @@
+// Unit tests of the dummy-particle walls' symmetry planes (WallSegment::symmetry): their particles, and only theirs,
+// carry free_slip = 1 (the framework then leaves them out of the shear sums also when slip is no_slip); the bed keeps
+// the corner under the plane whatever the order of the segments; scenes without a symmetry plane get no such field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "dummy_particles.hpp"
+#include "talus/input.hpp"
+
+namespace {
+
+using talus::Kind;
+using talus::Real;
+using talus::Vec;
+using talus::WallSegment;
+
+talus::boundary::DummyParticles make(const std::string& yaml) {
+  talus::ParamDecl d;
+  talus::boundary::DummyParticles::declare(d);
+  return talus::boundary::DummyParticles(talus::SceneInput::parse(yaml, "test.yaml").validate("boundary", d, true));
+}
+
+talus::State state() {
+  talus::State s;
+  s.dx = 0.01;
+  s.h = 1.3 * s.dx;
+  s.rho0 = 1600;
+  return s;
+}
+
+// a half-domain collapse: symmetry plane x = 0 listed before the bed (the build order must not depend on it), gate
+std::vector<WallSegment> half_domain() {
+  WallSegment plane{"symmetry_plane", Vec(0, 0), Vec(0, 0.1), Vec(-1, 0)};
+  plane.symmetry = true;
+  return {plane, {"bed", Vec(0, 0), Vec(0.3, 0), Vec(0, -1)},
+          {"gate", Vec(0.05, 0), Vec(0.05, 0.1), Vec(1, 0), true, 0.0, Vec::Zero()}};
+}
+
+TEST(DummyParticles, SymmetryPlaneParticlesAreFreeSlipAndTheBedKeepsTheCorner) {
+  auto b = make("boundary: {type: dummy_particles, layers: 3, slip: no_slip}");
+  talus::State s = state();
+  b.build(half_domain(), s);
+  EXPECT_TRUE(b.in_shear_sums());  // the other walls stay no-slip
+  ASSERT_TRUE(s.particles.has_scalar("free_slip"));
+  const auto& fs = s.particles.scalar("free_slip");
+  const auto& ps = s.particles;
+  std::size_t plane = 0, corner = 0;
+  std::set<std::pair<long long, long long>> seen;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ASSERT_NE(ps.kind[i], Kind::material);
+    EXPECT_EQ(fs[i], ps.wall_tag[i] == 0 ? 1.0 : 0.0) << "particle " << i << " tag " << ps.wall_tag[i];
+    plane += ps.wall_tag[i] == 0;
+    EXPECT_TRUE(seen.insert({std::llround(ps.x[i][0] / (0.25 * s.dx)), std::llround(ps.x[i][1] / (0.25 * s.dx))}).second)
+        << "two particles at (" << ps.x[i][0] << ", " << ps.x[i][1] << ")";
+    if (ps.x[i][0] < 0 && ps.x[i][1] < 0) {
+      ++corner;
+      EXPECT_EQ(ps.wall_tag[i], 1) << "the corner under the symmetry plane belongs to the bed (its mirror)";
+      EXPECT_EQ(fs[i], 0.0);
+    }
+    if (ps.wall_tag[i] == 0) {
+      EXPECT_LT(ps.x[i][0], 0.0);  // behind the plane, on the lattice (k + 1/2) dx
+      EXPECT_GE(ps.x[i][1], 0.0);
+      EXPECT_EQ(ps.v[i], Vec::Zero());  // impermeable and at rest: the pressure condition sees a fixed wall
+    }
+  }
+  EXPECT_EQ(corner, 9u);  // 3 x 3 layers
+  // 10 spacings along the plane plus 3 past its top end, 3 layers deep (the 3 x 3 past its lower end are the bed's)
+  EXPECT_EQ(plane, 13u * 3u);
+}
+
+TEST(DummyParticles, NoSymmetryPlaneNoField) {
+  auto b = make("boundary: {type: dummy_particles, layers: 3, slip: no_slip}");
+  talus::State s = state();
+  auto walls = half_domain();
+  walls[0].symmetry = false;  // a back wall
+  b.build(walls, s);
+  EXPECT_FALSE(s.particles.has_scalar("free_slip")) << "scenes without a symmetry plane must run as before";
+  auto f = make("boundary: {type: dummy_particles, layers: 3, slip: free_slip}");
+  EXPECT_FALSE(f.in_shear_sums());
+}
+
+}  // namespace
