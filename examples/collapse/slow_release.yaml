@@ -1,8 +1,9 @@
 # Slowly released granular column (He & Liang, "Slowly Released Columns", Table 2, "5 Steps"): symmetric release,
 # d_i = 0.048 m (half-width), total aspect ratio a = 3 released as 1 + 4 x 0.5; each part is added on top of the
-# deposit over [-d_i, d_i] once the deposit is at rest. Mohr-Coulomb, 31 deg. The final deposit's slope angle theta_s
-# and the wedge relation sqrt(2a/tan theta_s) - 1 are in summary.json (slope_angle, slow_release_runout_normalised);
-# release_stages.csv and deposit_profile_stage_K.csv hold the stages.
+# deposit over the footprint once the deposit is at rest. Only the half x >= 0 is simulated (footprint [0, d_i], a
+# free-slip symmetry plane at x = 0; --set scene.symmetric_domain=full for [-d_i, d_i] with both sides). Mohr-Coulomb,
+# 31 deg. The final deposit's slope angle theta_s and the wedge relation sqrt(2a/tan theta_s) - 1 are in summary.json
+# (slope_angle, slow_release_runout_normalised); release_stages.csv and deposit_profile_stage_K.csv hold the stages.
 #   talus run examples/collapse/slow_release.yaml
 #   talus run examples/collapse/slow_release.yaml --set scene.resolution=12            (coarse)
 # The other variants of Table 2 (same total, a = 3):

@@ -19,7 +19,12 @@ void ColumnCollapse::declare(ParamDecl& d) {
                   .real("height", 0.1663, "m", Range::positive(), "initial height h_i (aspect ratio a = h_i/d_i)");
             })
       .choice("release", "unidirectional", {"unidirectional", "symmetric"},
-              "unidirectional: back wall at x = 0, gate at d_i; symmetric: gates at -d_i and d_i")
+              "unidirectional: back wall at x = 0, gate at d_i; symmetric: gates at -d_i and d_i (see symmetric_domain)")
+      .choice("symmetric_domain", "half", {"half", "full"},
+              "release: symmetric only. half: only x >= 0 is simulated, with a free-slip symmetry plane at the centre "
+              "line x = 0 (mirror symmetry: no normal velocity, no shear stress, also on a no-slip bed); full: both "
+              "sides, x in [-d_i, d_i] released by two gates. Runout, height and profile are those of the side x >= 0 "
+              "either way; particle counts and mass are those simulated (half: one side)")
       .reals("release_schedule", {}, "-", Range::positive(),
              "aspect ratios of the successive parts (each added on the deposit at rest); empty = one sudden release "
              "of column.height; when given, column.height is not used and a = the sum")
@@ -56,7 +61,8 @@ ColumnCollapse::ColumnCollapse(const Params& p)
       rest_duration_(p.real("rest.duration")),
       resolution_(p.integer("resolution")),
       particles_(p.integer("particles")),
-      symmetric_(p.string("release") == "symmetric") {
+      symmetric_(p.string("release") == "symmetric"),
+      full_width_(symmetric_ && p.string("symmetric_domain") == "full") {
   min_time_ = p.real("rest.minimum_time");
   for (double a : p.reals("release_schedule")) schedule_.push_back(a);
   if (schedule_.empty()) schedule_.push_back(h_i_ / d_i_);
@@ -85,7 +91,7 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   long nx = resolution_;
   if (particles_ > 0) nx = std::max<long>(4, std::lround(std::sqrt(static_cast<Real>(particles_) / a)));
   s.dx = d_i_ / static_cast<Real>(nx);
-  columns_ = symmetric_ ? 2 * nx : nx;
+  columns_ = full_width_ ? 2 * nx : nx;
   const long ny = rows_of(schedule_[0], s.dx);
   s.rho0 = rho_;
   s.gravity = g_ * Vec(std::sin(theta_), -std::cos(theta_));
@@ -96,7 +102,7 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
     H_total = 0;
     for (Real ak : schedule_) H_total += (rows_of(ak, s.dx) + 1) * s.dx;
   }
-  const Real x0 = symmetric_ ? -d_i_ : 0.0;
+  const Real x0 = full_width_ ? -d_i_ : 0.0;
   const std::size_t n0 = geometry::fill_rectangle(s.particles, Vec(x0, 0), Vec(d_i_, H), s.dx, rho_);
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
     const Real y = s.particles.x[i][1];
@@ -108,8 +114,11 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   st.start_time = 0;
   st.particles = n0;
   stages_.push_back(st);
-  // detached groups (gap wider than the kernel support) of at most 0.5% of the column each are not the front
-  strays_ = std::max<std::size_t>(3, static_cast<std::size_t>(columns_ * rows_of(a, s.dx)) / 200);
+  // detached groups (gap wider than the kernel support) of at most 0.5% of the column each are not the front; the
+  // column is the whole width's (2 nx lattice columns when symmetric), so that a half-domain run takes its front
+  // exactly as the full-width run does on its side x >= 0
+  const long width_columns = symmetric_ ? 2 * nx : nx;
+  strays_ = std::max<std::size_t>(3, static_cast<std::size_t>(width_columns * rows_of(a, s.dx)) / 200);
   // Bed length from the expected runout: twice the Lube law on a horizontal bed, more on slopes (the flow
   // accelerates where tan(theta) approaches the friction), at least 2 d_i. A front reaching the end stops the run.
   if (bed_length_ <= 0) {
@@ -119,12 +128,17 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   bed_length_ = std::ceil(bed_length_ / s.dx) * s.dx;
   x_gate_ = d_i_;
   x_end_ = d_i_ + bed_length_;
-  x_origin_ = symmetric_ ? 0.0 : 0.0;
+  x_origin_ = 0.0;
   const Real top = 1.2 * std::max(H, H_total);
-  const Real left = symmetric_ ? -x_end_ : 0.0;
+  const Real left = full_width_ ? -x_end_ : 0.0;
   walls.push_back({"bed", Vec(left, 0), Vec(x_end_, 0), Vec(0, -1)});
-  if (symmetric_) {
+  if (full_width_) {
     walls.push_back({"gate_left", Vec(-d_i_, 0), Vec(-d_i_, top), Vec(-1, 0), true, 0.0, Vec::Zero()});
+  } else if (symmetric_) {
+    // the centre line of the symmetric column: a mirror plane, free-slip even on a no-slip bed
+    WallSegment centre{"symmetry_plane", Vec(0, 0), Vec(0, top), Vec(-1, 0)};
+    centre.symmetry = true;
+    walls.push_back(centre);
   } else {
     walls.push_back({"back_wall", Vec(0, 0), Vec(0, top), Vec(-1, 0)});
   }
@@ -137,7 +151,7 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
 std::size_t ColumnCollapse::add_part(State& s, long rows) {
   auto& ps = s.particles;
   const std::size_t n_old = ps.size();
-  const Real dx = s.dx, x0 = symmetric_ ? -d_i_ : 0.0;
+  const Real dx = s.dx, x0 = full_width_ ? -d_i_ : 0.0;
   // base of each lattice column: one spacing above the highest particle within a horizontal distance dx of its centre
   std::vector<Real> base(columns_, 0.5 * dx);
   for (std::size_t i = 0; i < n_old; ++i) {
@@ -192,6 +206,23 @@ Real ColumnCollapse::kinetic(const State& s) const {
   return ke;
 }
 
+Real ColumnCollapse::rear_position(const State& s, std::size_t strays) const {
+  if (strays == 0) {
+    Real m = std::numeric_limits<Real>::quiet_NaN();
+    for (std::size_t i = 0; i < s.particles.size(); ++i)
+      if (is_material(s.particles.kind[i]) && !(s.particles.x[i][0] >= m)) m = s.particles.x[i][0];
+    return m;
+  }
+  // the front of the material mirrored at x = 0, by the very rule of the right side (geometry::front_position)
+  State mirror;
+  mirror.dx = s.dx;
+  mirror.h = s.h;
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    if (is_material(s.particles.kind[i]))
+      mirror.particles.add(Vec(-s.particles.x[i][0], s.particles.x[i][1]), Vec::Zero(), 0.0, 0.0, Kind::material);
+  return -geometry::front_position(mirror, 0, strays);
+}
+
 void ColumnCollapse::diagnostics(const State& s, Columns& c) {
   const Real front = geometry::front_position(s, 0, strays_);
   c.emplace_back("front_position", front);
@@ -201,6 +232,8 @@ void ColumnCollapse::diagnostics(const State& s, Columns& c) {
 }
 
 bool ColumnCollapse::finished(const State& s, std::string& why) {
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    if (is_material(s.particles.kind[i])) min_x_ = std::min(min_x_, s.particles.x[i][0]);
   const Real front = geometry::front_position(s, 0, strays_);
   if (front > x_end_ - 3 * s.dx) {
     std::ostringstream o;
@@ -240,8 +273,8 @@ bool ColumnCollapse::finished(const State& s, std::string& why) {
 
 ColumnCollapse::Profile ColumnCollapse::profile(const State& s) const {
   // deposit surface: the highest material particle (+ dx/2) in bins of width dx along the bed
-  const long nb = std::max<long>(1, std::lround((x_end_ - (symmetric_ ? -x_end_ : 0.0)) / s.dx));
-  const Real xl = symmetric_ ? -x_end_ : 0.0;
+  const long nb = std::max<long>(1, std::lround((x_end_ - (full_width_ ? -x_end_ : 0.0)) / s.dx));
+  const Real xl = full_width_ ? -x_end_ : 0.0;
   std::vector<Real> top(nb, 0.0);
   std::vector<int> count(nb, 0);
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
@@ -291,11 +324,13 @@ void ColumnCollapse::results(const State& s, Columns& r, const std::filesystem::
   const Real lo = 0.1 * hmax, hi = 0.9 * hmax;
   const Real right = flank_angle(pr.x, pr.h, lo, hi, +1);
   Real slope = right;
-  if (symmetric_) {
+  if (full_width_) {
     const Real left = flank_angle(pr.x, pr.h, lo, hi, -1);
     slope = 0.5 * (left + right);
     r.emplace_back("slope_angle_left", left);
     r.emplace_back("slope_angle_right", right);
+  } else if (symmetric_) {
+    r.emplace_back("slope_angle_right", right);  // the half domain has the one flank x >= 0
   }
   std::ostringstream st;
   st << "stage,aspect_ratio,start_time,rest_time,runout,runout_normalised,final_height,particles\n"
@@ -318,6 +353,15 @@ void ColumnCollapse::results(const State& s, Columns& r, const std::filesystem::
   r.emplace_back("lube_runout_normalised", lube_runout(a));
   r.emplace_back("runout_deviation_from_lube", (runout / d_i_) / lube_runout(a) - 1.0);
   r.emplace_back("material_particles", static_cast<double>(s.particles.count(Kind::material)));
+  // 1: a symmetric release run as the half x >= 0 (particle counts and mass are one side's); 0 otherwise
+  r.emplace_back("half_domain", symmetric_ && !full_width_ ? 1.0 : 0.0);
+  // the smallest x any material particle reached, checked every step: >= 0 behind a back wall or symmetry plane
+  r.emplace_back("min_material_x", std::min(min_x_, rear_position(s, 0)));
+  if (full_width_) {
+    // the left side's runout, measured like the right one (strays discarded, dx/2 added): their difference is the
+    // asymmetry of the full-width run
+    r.emplace_back("runout_left", -rear_position(s, strays_) - x_gate_);
+  }
   r.emplace_back("stages", static_cast<double>(stages_.size()));
   r.emplace_back("stages_planned", static_cast<double>(schedule_.size()));
   r.emplace_back("min_spacing_at_placement",

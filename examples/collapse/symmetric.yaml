@@ -1,0 +1,24 @@
+# Symmetric collapse of a granular column (He & Liang, Fig. 4, "a3_small"): a column 2 d_i wide, d_i = 0.05 m the
+# half-width, h_i = 0.15 m (a = 3), released at t = 0 by two gates at -d_i and d_i onto a horizontal no-slip bed;
+# Mohr-Coulomb, friction angle 31 deg. Only the half x >= 0 is simulated (symmetric_domain: half): the centre line is a
+# free-slip symmetry plane. Runout Δd = d_inf - d_i is measured from the centre line on one side, as in the paper;
+# deposit_profile.csv is the profile of that half. At 32 particles across d_i: 3072 particles.
+#   talus run examples/collapse/symmetric.yaml
+#   talus run examples/collapse/symmetric.yaml --set scene.symmetric_domain=full     (both sides: twice the particles)
+#   talus run examples/collapse/symmetric.yaml --set scene.column.width=0.08 --set scene.column.height=0.24  (a3_large)
+scene:
+  type: column_collapse
+  column: {width: 0.05, height: 0.15}
+  release: symmetric
+  symmetric_domain: half
+  bed: {angle: 0}
+  resolution: 32
+  density: 1600
+  rest: {kinetic_energy_fraction: 1.0e-4, duration: 0.1}
+  end_time: 3.0
+rheology: {type: mohr_coulomb}   # friction_angle 31 by default
+boundary: {type: dummy_particles, layers: 3, slip: no_slip}
+stress: {integration: implicit}
+free_surface: {type: free_surface_density, beta: 0.99}
+pressure_solver: {type: eigen}
+output: {interval: 0.05}
