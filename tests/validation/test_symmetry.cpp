@@ -3,9 +3,9 @@
 // run at the same resolution are compared. Exact checks: mass and particle counts (the half run holds exactly one side
 // of the full run's lattice, and loses nothing), and no material particle ever reaches x < 0 (checked every step by
 // the scene, result min_material_x). Physics checks: the runout and the final height of the half run match the full
-// run's (its right side). Measured at 12 across: runout/d_i 4.284 (half) against 4.290 (full, right; left 4.188);
-// h_inf/d_i 1.173 against 1.190. A no-slip wall at the centre line instead (release: unidirectional, same column) gives
-// 4.008 and 1.576: outside both tolerances.
+// run's (its right side). Measured at 12 across: runout/d_i 4.157 (half) against 4.320 (full, right; left 4.183),
+// tolerance 0.303; h_inf/d_i 1.154 against 1.200, tolerance 0.167. A no-slip wall at the centre line instead (release:
+// unidirectional, same column) gives 3.512 and 1.651, and a particle centre 1.2 mm behind the wall: outside all three.
 #include <cmath>
 #include <cstdio>
 
