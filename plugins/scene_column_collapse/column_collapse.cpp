@@ -19,7 +19,8 @@ void ColumnCollapse::declare(ParamDecl& d) {
                   .real("height", 0.1663, "m", Range::positive(), "initial height h_i (aspect ratio a = h_i/d_i)");
             })
       .choice("release", "unidirectional", {"unidirectional", "symmetric"},
-              "unidirectional: back wall at x = 0, gate at d_i; symmetric: gates at -d_i and d_i (see symmetric_domain)")
+              "unidirectional: back wall at x = 0, gate at d_i; symmetric: the column [-d_i, d_i] released at both sides "
+              "(run as its half x >= 0 unless symmetric_domain: full)")
       .choice("symmetric_domain", "half", {"half", "full"},
               "release: symmetric only. half: only x >= 0 is simulated, with a free-slip symmetry plane at the centre "
               "line x = 0 (mirror symmetry: no normal velocity, no shear stress, also on a no-slip bed); full: both "
