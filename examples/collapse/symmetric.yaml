@@ -2,7 +2,9 @@
 # half-width, h_i = 0.15 m (a = 3), released at t = 0 by two gates at -d_i and d_i onto a horizontal no-slip bed;
 # Mohr-Coulomb, friction angle 31 deg. Only the half x >= 0 is simulated (symmetric_domain: half): the centre line is a
 # free-slip symmetry plane. Runout Δd = d_inf - d_i is measured from the centre line on one side, as in the paper;
-# deposit_profile.csv is the profile of that half. At 32 particles across d_i: 3072 particles.
+# deposit_profile.csv is the profile of that half. 24 particles across d_i (1728 particles, at rest after 0.48 s, about
+# 40 s on one thread); at 32 across both the half and the full-width run currently stop when a particle ejected at the
+# front tip (about 2.2 m/s) runs off the bed (docs/granular.md).
 #   talus run examples/collapse/symmetric.yaml
 #   talus run examples/collapse/symmetric.yaml --set scene.symmetric_domain=full     (both sides: twice the particles)
 #   talus run examples/collapse/symmetric.yaml --set scene.column.width=0.08 --set scene.column.height=0.24  (a3_large)
@@ -12,7 +14,7 @@ scene:
   release: symmetric
   symmetric_domain: half
   bed: {angle: 0}
-  resolution: 32
+  resolution: 24
   density: 1600
   rest: {kinetic_energy_fraction: 1.0e-4, duration: 0.1}
   end_time: 3.0
