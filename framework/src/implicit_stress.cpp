@@ -38,7 +38,8 @@ ImplicitStressStats implicit_viscous_solve(const State& s, std::span<const std::
                                            std::span<const std::size_t> pair_slot,
                                            std::span<const std::size_t> diag_slot, SparseSystem& M,
                                            PressureSolver& solver, std::span<const Vec> rhs_velocity,
-                                           std::span<Vec> vstar, std::vector<Real>& rhs, std::vector<Real>& x) {
+                                           std::span<const Vec> known_velocity, std::span<Vec> vstar,
+                                           std::vector<Real>& rhs, std::vector<Real>& x) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& ps = s.particles;
   const auto& P = s.pairs;
@@ -75,7 +76,7 @@ ImplicitStressStats implicit_viscous_solve(const State& s, std::span<const std::
       // known neighbour velocities (no-slip walls) move to the right-hand side: -dt k_ab (v_a - v_b) -> -dt k_ab v_b
       for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
         const Index j = P.j[q];
-        if (use[j] && !is_material(ps.kind[j])) r -= dt * morris_k(s, a, q, eps2) * ps.v[j][c];
+        if (use[j] && !is_material(ps.kind[j])) r -= dt * morris_k(s, a, q, eps2) * known_velocity[j][c];
       }
       rhs[a] = r;
       x[a] = ps.v[a][c];  // warm start from v^n

@@ -33,10 +33,13 @@ void morris_viscous(const State& s, std::span<const std::uint8_t> use, Real eps2
 /// Solve the implicit predictor. `rhs_velocity` = v^n + dt (g + R) for material particles (input), `vstar` output.
 /// `pattern` provides row_ptr/col (CSR with diagonal, as for the pressure matrix), `pair_slot`/`diag_slot` map pairs
 /// and diagonals to value slots. The matrix values are written into `M` (same pattern as the pressure matrix).
+/// `known_velocity`: the velocity boundary particles show in the viscous sums (their wall velocity, or a mirrored
+/// no-slip velocity when a module provides one; see Simulation's shear velocities); only its boundary entries are read.
 ImplicitStressStats implicit_viscous_solve(const State& s, std::span<const std::uint8_t> use, Real eps2, Real dt,
                                            std::span<const std::size_t> pair_slot,
                                            std::span<const std::size_t> diag_slot, SparseSystem& M,
                                            PressureSolver& solver, std::span<const Vec> rhs_velocity,
-                                           std::span<Vec> vstar, std::vector<Real>& work_b, std::vector<Real>& work_x);
+                                           std::span<const Vec> known_velocity, std::span<Vec> vstar,
+                                           std::vector<Real>& work_b, std::vector<Real>& work_x);
 
 }  // namespace talus::detail

@@ -85,11 +85,16 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
               "implicit only: explicit: add eq. 14 minus the Morris operator (both with v^n), so the converged "
               "operator is eq. 14; none: generalised-Newtonian div(eta grad v) only")
       .real("max_residual", 1e-4, "-", Range::open(0.0, 1.0), "implicit solve: accepted relative residual")
-      .choice("surface_pressure", "half_layer", {"half_layer", "zero"},
+      .choice("surface_pressure", "half_layer", {"half_layer", "zero", "overburden"},
               "pressure the rheology sees on free-surface particles: half_layer: max(p, rho0 |g| dx / 2), the "
               "overburden at the centre of a surface particle, whose Dirichlet p = 0 sits dx / 2 below the true "
               "surface; zero: the PPE's p = 0 as it stands, which makes a layer one or two particles thick "
-              "frictionless (pressure-dependent laws only; the PPE and the corrector are unchanged)");
+              "frictionless (pressure-dependent laws only; the PPE and the corrector are unchanged); overburden: "
+              "the PPE's Dirichlet value on a free-surface particle is rho0 max(0, -g.n) dx / 2 (n its outward "
+              "normal), the weight of the half spacing between it and the true surface, so that p = 0 holds at the "
+              "surface and every pressure (not only the surface row's) carries that overburden; with the default "
+              "difference pressure gradient the corrector sees the same gradients, only the rheology (and the "
+              "reported pressure) change");
   b.emplace_back("stress", stress);
   ParamDecl shift;
   shift.boolean("enabled", true, "shift particles after each step along -grad C (Fickian shifting)")
@@ -266,6 +271,7 @@ struct Simulation::Impl {
     solver = make<PressureSolver>("pressure_solver", "eigen");
     implicit_stress = stress_p.string("integration") == "implicit";
     surface_half_layer_ = stress_p.string("surface_pressure") == "half_layer";
+    surface_overburden_ = stress_p.string("surface_pressure") == "overburden";  // [bagnold]
     if (implicit_stress) {
       const std::string type = input.type_of("pressure_solver", "eigen");
       ParamDecl d;
@@ -365,7 +371,18 @@ struct Simulation::Impl {
     shear_use.resize(ps.size());
     const bool walls = boundary->in_shear_sums();
     for (std::size_t i = 0; i < ps.size(); ++i) shear_use[i] = is_material(ps.kind[i]) || walls;
+    // [bagnold] the velocity boundary particles show in the strain rate and the viscous operator: the particle field
+    // "shear_velocity" when a module provides it (a no-slip wall mirrored about the wall line, Morris, Fox & Zhu
+    // 1997 / Adami, Hu & Adams 2012, so that the material's velocity gradient continues through the wall), else
+    // their own (wall) velocity. Positions and the PPE keep the wall velocity.
+    shear_v_ = ps.v;
+    if (walls && ps.has_vector("shear_velocity")) {
+      const auto& sv = ps.vector("shear_velocity");
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        if (!is_material(ps.kind[i])) shear_v_[i] = sv[i];
+    }
   }
+  std::vector<Vec> shear_v_;  // [bagnold]
 
   /// Eq. 23: gamma_dot_a = sum_b V_b [(v_b - v_a) (x) gradW_c_ab + gradW_c_ab (x) (v_b - v_a)].
   void compute_strain_rate() {
@@ -380,7 +397,7 @@ struct Simulation::Impl {
         for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
           const Index b = P.j[q];
           if (!shear_use[b]) continue;
-          const Vec dv = (ps.v[b] - ps.v[a]) * (ps.m[b] / ps.rho[b]);
+          const Vec dv = (shear_v_[b] - shear_v_[a]) * (ps.m[b] / ps.rho[b]);
           g.noalias() += dv * P.gradW_c[q].transpose();
         }
       }
@@ -394,7 +411,7 @@ struct Simulation::Impl {
     // free-surface particles (flags of the last projection): the rheology sees the overburden of half a particle
     // layer instead of the Dirichlet p = 0; the solved pressure is put back right after the call
     surface_saved_.clear();
-    if (surface_half_layer_) {
+    if (surface_half_layer_) {  // (overburden: the PPE's surface value already is the overburden)
       const Real p_surface = 0.5 * s.rho0 * s.gravity.norm() * s.dx;
       for (std::size_t i = 0; i < ps.size(); ++i)
         if (is_material(ps.kind[i]) && ps.free_surface[i] && ps.p[i] < p_surface) {
@@ -493,7 +510,7 @@ struct Simulation::Impl {
     rhs_v.resize(n);
     morris_v.resize(n);
     const bool remainder = stress_p.string("remainder") == "explicit";
-    if (remainder) detail::morris_viscous(s, shear_use, eps2, ps.v, morris_v);
+    if (remainder) detail::morris_viscous(s, shear_use, eps2, shear_v_, morris_v);
     for (std::size_t a = 0; a < n; ++a) {
       if (!is_material(ps.kind[a])) continue;
       // explicit: v + dt (g + eq14); implicit Morris part removed from it (remainder) or eq. 14 dropped (none)
@@ -501,7 +518,8 @@ struct Simulation::Impl {
     }
     M.values_id = ++values_counter_;  // written inside implicit_viscous_solve, the same for both components
     detail::ImplicitStressStats st = detail::implicit_viscous_solve(s, shear_use, eps2, dt, pair_slot, diag_slot, M,
-                                                                    *viscous_solver, rhs_v, vstar, work_b, work_x);
+                                                                    *viscous_solver, rhs_v, shear_v_, vstar, work_b,
+                                                                    work_x);
     ++implicit_solves;
     implicit_iterations += st.iterations;
     if (!st.converged) {
@@ -532,7 +550,7 @@ struct Simulation::Impl {
     for (std::size_t i = 0; i < n; ++i) {
       unknown[i] = is_material(ps.kind[i]) ? !ps.free_surface[i] : walls_in_ppe;
       // the Dirichlet value of the free surface must be in place before the rows of its neighbours are assembled
-      if (is_material(ps.kind[i]) && ps.free_surface[i]) ps.p[i] = 0.0;
+      if (is_material(ps.kind[i]) && ps.free_surface[i]) ps.p[i] = surface_overburden_ ? surface_value(i) : 0.0;
     }
     const bool first_order = laplacian_first_order_;
     const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
@@ -603,13 +621,25 @@ struct Simulation::Impl {
         rhs[a] = -div / dt - known - correction - wall_source;
       } else {
         A.val[diag_slot[a]] = 1.0;
-        rhs[a] = is_material(ps.kind[a]) ? 0.0 : ps.p[a];
+        rhs[a] = ps.p[a];  // the Dirichlet value set above (free surface) or by the boundary
       }
     }
     A.values_id = ++values_counter_;
     // an unknown row with no coupling (isolated particle) would make A singular: pin it to p = 0
     for (std::size_t a = 0; a < n; ++a)
       if (unknown[a] && !(A.val[diag_slot[a]] > 0.0)) A.val[diag_slot[a]] = 1.0, rhs[a] = 0.0;
+  }
+  /// [bagnold] stress.surface_pressure = overburden: Dirichlet value of free-surface particle i, rho0 max(0, -g.n) dx/2
+  /// with n = -sum_b V_b gradW_c_ab / |.| its outward normal (pairs at x*), rho0 |g| dx/2 where the sum vanishes
+  /// (isolated particle).
+  Real surface_value(std::size_t i) const {
+    const auto& ps = s.particles;
+    const auto& P = s.pairs;
+    Vec nrm = Vec::Zero();
+    for (std::size_t q = P.offset[i]; q < P.offset[i + 1]; ++q) nrm.noalias() -= (ps.m[P.j[q]] / ps.rho[P.j[q]]) * P.gradW_c[q];
+    const Real len = nrm.norm();
+    const Real gn = len > 1e-6 / s.dx ? -s.gravity.dot(nrm) / len : s.gravity.norm();
+    return 0.5 * s.rho0 * std::max(Real(0), gn) * s.dx;
   }
   std::vector<std::uint8_t> unknown_;
   std::uint64_t values_counter_ = 0;  // values_id of the systems handed to the solvers
@@ -661,6 +691,7 @@ struct Simulation::Impl {
   }
   std::uint64_t ordering_counter_ = 1;
   bool surface_half_layer_ = true;
+  bool surface_overburden_ = false;  // [bagnold] stress.surface_pressure = overburden: Dirichlet value in the PPE
   std::vector<std::pair<std::size_t, Real>> surface_saved_;
   bool per_pair_walls_ = false;
   bool no_tension_ = false;

@@ -1,5 +1,7 @@
 #include "inclined_layer.hpp"
 
+#include <Eigen/LU>
+
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -17,7 +19,17 @@ void InclinedLayer::declare(ParamDecl& d) {
       .integer("bed_layers", 4, Range::closed(2, 10), "rows of bed particles (must cover the kernel support)")
       .real("density", 1600.0, "kg/m^3", Range::positive(), "bulk density")
       .real("gravity", 9.81, "m/s^2", Range::positive(), "gravitational acceleration")
-      .real("end_time", 1.0, "s", Range::positive(), "simulated time");
+      .real("end_time", 1.0, "s", Range::positive(), "simulated time")
+      .choice("bed_velocity", "mirrored", {"mirrored", "zero"},
+              "velocity the bed particles show in the strain rate and the viscous operator (no-slip walls only): "
+              "mirrored: minus the material's along-slope velocity at the mirror image of the particle about the bed "
+              "line y = 0 (linear moving-least-squares fit of the material there), so that the velocity profile "
+              "continues antisymmetrically through the bed (Morris, Fox & Zhu 1997; Adami, Hu & Adams 2012) and "
+              "no-slip holds at y = 0; zero: the bed particles' own velocity 0, which puts the no-slip point inside "
+              "the bed and halves the strain rate seen by the first rows")
+      .real("initial_surface_velocity", 0.0, "m/s", Range::non_negative(),
+            "initial along-slope velocity U (1 - (1 - y/h)^(3/2)), the Bagnold shape with surface speed U; 0 = at "
+            "rest (to check that a given profile is a steady state of the discrete equations)");
 }
 
 InclinedLayer::InclinedLayer(const Params& p)
@@ -28,7 +40,9 @@ InclinedLayer::InclinedLayer(const Params& p)
       g_(p.real("gravity")),
       end_time_(p.real("end_time")),
       resolution_(p.integer("resolution")),
-      bed_layers_(p.integer("bed_layers")) {}
+      bed_layers_(p.integer("bed_layers")),
+      mirrored_(p.string("bed_velocity") == "mirrored"),
+      u0_(p.real("initial_surface_velocity")) {}
 
 void InclinedLayer::build(State& s, std::vector<WallSegment>&) {
   s.dx = depth_ / static_cast<Real>(resolution_);
@@ -37,12 +51,52 @@ void InclinedLayer::build(State& s, std::vector<WallSegment>&) {
   const long nx = std::max<long>(6, std::lround(period_ * resolution_));
   const Real L = nx * s.dx;
   geometry::fill_rectangle(s.particles, Vec(0, 0), Vec(L, depth_), s.dx, rho_);
-  for (std::size_t i = 0; i < s.particles.size(); ++i)
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
     s.particles.p[i] = rho_ * g_ * std::cos(theta_) * std::max(0.0, depth_ - 0.5 * s.dx - s.particles.x[i][1]);
+    s.particles.v[i][0] = u0_ * (1.0 - std::pow(std::max(0.0, 1.0 - s.particles.x[i][1] / depth_), 1.5));
+  }
   geometry::fill_rectangle(s.particles, Vec(0, -bed_layers_ * s.dx), Vec(L, 0), s.dx, rho_, Kind::wall);
   s.domain.lower = Vec(0, -(bed_layers_ + 2) * s.dx);
   s.domain.upper = Vec(L, 3 * depth_);
   s.domain.periodic[0] = true;
+  if (mirrored_) {
+    s.particles.add_vector("shear_velocity", false);
+    update(s);
+  }
+}
+
+bool InclinedLayer::update(State& s) {
+  if (!mirrored_) return false;
+  auto& ps = s.particles;
+  auto& sv = ps.vector("shear_velocity");
+  // Linear MLS fit u(x) = c0 + c . (x - x_m) of the material's along-slope velocity around the mirror point x_m of
+  // each bed particle, weight (1 - r/R)^4 (1 + 4 r/R) (Wendland C2) with R = 2.5 dx: exact for linear profiles, so
+  // a uniform shear continues through the bed unchanged. Only material below the deepest mirror point + R enters.
+  const Real R = 2.5 * s.dx, ytop = (bed_layers_ + 0.5) * s.dx + R;
+  near_.clear();
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (is_material(ps.kind[i]) && ps.x[i][1] < ytop) near_.push_back(i);
+  for (std::size_t w = 0; w < ps.size(); ++w) {
+    if (is_material(ps.kind[w])) continue;
+    const Vec xm(ps.x[w][0], -ps.x[w][1]);
+    Eigen::Matrix<Real, 3, 3> A = Eigen::Matrix<Real, 3, 3>::Zero();
+    Eigen::Matrix<Real, 3, 1> b = Eigen::Matrix<Real, 3, 1>::Zero();
+    for (std::size_t f : near_) {
+      const Vec d = s.domain.difference(ps.x[f], xm);
+      const Real q = d.norm() / R;
+      if (q >= 1.0) continue;
+      const Real om = 1.0 - q, wgt = om * om * om * om * (1.0 + 4.0 * q);
+      const Eigen::Matrix<Real, 3, 1> phi(1.0, d[0] / s.dx, d[1] / s.dx);
+      A.noalias() += wgt * phi * phi.transpose();
+      b.noalias() += wgt * ps.v[f][0] * phi;
+    }
+    Real u = 0.0;
+    const Real det = A.determinant();
+    if (A(0, 0) > 0.0 && std::abs(det) > 1e-6 * A(0, 0) * A(0, 0) * A(0, 0)) u = (A.inverse() * b)[0];
+    else if (A(0, 0) > 0.0) u = b[0] / A(0, 0);  // too few neighbours for a linear fit: Shepard
+    sv[w] = Vec(-u, 0.0);  // tangential no-slip by antisymmetry; the normal component stays the wall's (0)
+  }
+  return false;
 }
 
 void InclinedLayer::diagnostics(const State& s, Columns& c) {

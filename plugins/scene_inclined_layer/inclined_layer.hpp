@@ -6,11 +6,14 @@
 /// Input:  scene: {type: inclined_layer, depth: 0.01, angle: 25, resolution: 20, period: 2, density: 1600, end_time: 1}
 /// Frame: x along the bed (down-slope, periodic with length period*depth), y normal to it; gravity g (sin, -cos).
 /// The rough bed is made by the scene itself: `bed_layers` rows of dummy particles at rest below y = 0 (the boundary
-/// plug-in's `layers` does not apply here, since the bed has no ends). The layer starts at rest with p = rho g cos(theta)
+/// plug-in's `layers` does not apply here, since the bed has no ends). With a no-slip boundary the bed particles show
+/// the mirrored velocity of the material in the shear sums (`bed_velocity`, the particle field "shear_velocity"). The layer starts at rest with p = rho g cos(theta)
 /// (h - dx/2 - y).
 /// Output: velocity_profile.csv (z, mean u_x of the particles in bins of width dx, count) at the end; the reference
 /// solution needs the rheology's parameters, so it is computed by the test/plot script from summary.json.
 /// Results: surface_velocity (mean u_x of the top bin), mean_velocity, max_speed, max_normal_speed.
+#include <vector>
+
 #include "talus/params.hpp"
 #include "talus/scene.hpp"
 
@@ -21,6 +24,8 @@ class InclinedLayer : public Scene {
   static void declare(ParamDecl& d);
   explicit InclinedLayer(const Params& p);
   void build(State& s, std::vector<WallSegment>& walls) override;
+  /// bed_velocity = mirrored: writes the bed particles' "shear_velocity" (mirror image of the material, see declare)
+  bool update(State& s) override;
   Real end_time() const override { return end_time_; }
   void diagnostics(const State& s, Columns& c) override;
   void results(const State& s, Columns& r, const std::filesystem::path& dir) override;
@@ -28,6 +33,9 @@ class InclinedLayer : public Scene {
  private:
   Real depth_, theta_, period_, rho_, g_, end_time_;
   long resolution_, bed_layers_;
+  bool mirrored_;
+  Real u0_;
+  std::vector<std::size_t> near_;
 };
 
 }  // namespace talus::scenes
