@@ -85,6 +85,12 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
               "implicit only: explicit: add eq. 14 minus the Morris operator (both with v^n), so the converged "
               "operator is eq. 14; none: generalised-Newtonian div(eta grad v) only")
       .real("max_residual", 1e-4, "-", Range::open(0.0, 1.0), "implicit solve: accepted relative residual")
+      .choice("implicit_forcing", "gravity", {"gravity", "pressure_balanced"},
+              "implicit only, the forcing of the backward-Euler viscous solve: gravity: v + dt g (the pressure comes "
+              "after, in the projection); pressure_balanced: v + dt (g - grad p^n / rho), the lagged pressure "
+              "gradient added back after the solve (incremental splitting, Goda 1979), so that a stiff viscous "
+              "operator with no-slip walls does not absorb the part of the gravity impulse that the pressure "
+              "balances (measured: a static layer carried 35% of its weight by viscosity, not by pressure)")
       .choice("surface_pressure", "half_layer", {"half_layer", "zero", "overburden"},
               "pressure the rheology sees on free-surface particles: half_layer: max(p, rho0 |g| dx / 2), the "
               "overburden at the centre of a surface particle, whose Dirichlet p = 0 sits dx / 2 below the true "
@@ -382,7 +388,7 @@ struct Simulation::Impl {
         if (!is_material(ps.kind[i])) shear_v_[i] = sv[i];
     }
   }
-  std::vector<Vec> shear_v_;  // [bagnold]
+  std::vector<Vec> shear_v_, grad_p_lag_;  // [bagnold]
 
   /// Eq. 23: gamma_dot_a = sum_b V_b [(v_b - v_a) (x) gradW_c_ab + gradW_c_ab (x) (v_b - v_a)].
   void compute_strain_rate() {
@@ -511,15 +517,34 @@ struct Simulation::Impl {
     morris_v.resize(n);
     const bool remainder = stress_p.string("remainder") == "explicit";
     if (remainder) detail::morris_viscous(s, shear_use, eps2, shear_v_, morris_v);
+    // [bagnold] pressure_balanced: the lagged pressure gradient (difference form, as the corrector; pairs at x^n)
+    const bool balanced = stress_p.string("implicit_forcing") == "pressure_balanced";
+    grad_p_lag_.assign(n, Vec::Zero());
+    if (balanced) {
+      const auto& P = s.pairs;
+      for (std::size_t a = 0; a < n; ++a) {
+        if (!is_material(ps.kind[a])) continue;
+        Vec g = Vec::Zero();
+        for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
+          const Index b = P.j[q];
+          if (per_pair_walls_ && !is_material(ps.kind[b])) continue;  // pairwise wall pressures are not kept
+          g.noalias() += (ps.m[b] / ps.rho[b]) * (ps.p[b] - ps.p[a]) * P.gradW_c[q];
+        }
+        grad_p_lag_[a] = g / ps.rho[a];
+      }
+    }
     for (std::size_t a = 0; a < n; ++a) {
       if (!is_material(ps.kind[a])) continue;
       // explicit: v + dt (g + eq14); implicit Morris part removed from it (remainder) or eq. 14 dropped (none)
       rhs_v[a] = remainder ? Vec(vstar[a] + dt * morris_v[a]) : Vec(ps.v[a] + dt * s.gravity);
+      rhs_v[a] -= dt * grad_p_lag_[a];
     }
     M.values_id = ++values_counter_;  // written inside implicit_viscous_solve, the same for both components
     detail::ImplicitStressStats st = detail::implicit_viscous_solve(s, shear_use, eps2, dt, pair_slot, diag_slot, M,
                                                                     *viscous_solver, rhs_v, shear_v_, vstar, work_b,
                                                                     work_x);
+    for (std::size_t a = 0; a < n; ++a)
+      if (is_material(ps.kind[a])) vstar[a] += dt * grad_p_lag_[a];  // [bagnold] zero unless pressure_balanced
     ++implicit_solves;
     implicit_iterations += st.iterations;
     if (!st.converged) {
