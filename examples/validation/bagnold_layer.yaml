@@ -14,6 +14,6 @@ rheology:
 boundary: {type: dummy_particles, slip: no_slip}
 # overburden: p = 0 at the true surface, dx/2 above the surface particles (else the top rows have mu > mu_2 and
 # shear far too fast); the scene's bed shows the mirrored velocity to the shear sums (bed_velocity: mirrored)
-# pressure_balanced: the stiff implicit viscous solve must not carry the weight that the pressure balances
-stress: {integration: implicit, surface_pressure: overburden, implicit_forcing: pressure_balanced}
+# (stress.implicit_forcing: the static-layer test uses pressure_balanced, see docs/granular.md for why not here)
+stress: {integration: implicit, surface_pressure: overburden}
 output: {interval: 0.05}

@@ -4,6 +4,8 @@
 // than Mohr-Coulomb at phi = phi_s; a layer with tan(theta) < mu_s has no steady flowing state).
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <string>
 
 #include "validation_run.hpp"
 
@@ -43,12 +45,19 @@ TEST(Collapse, RunsToRestInsideTheLubeBandAndMuIRunsShorterThanMohrCoulomb) {
   talus::validation::remove_run(mc);
 }
 
-// tan(15°) = 0.268 < mu_s = tan(20.9°): no steady flow exists, the layer must not accelerate. The regularised law
-// creeps; the Bercovier-Engelman bound for the surface creep speed is lambda h tan(theta)/sqrt(mu_s^2 - tan^2(theta))
-// (about 1 mm/s here), reported but not asserted: the strain-rate noise of the particles acts as a larger lambda.
-TEST(InclinedLayer, SubCriticalSlopeDoesNotFlow) {
+// tan(15°) = 0.268 < mu_s = tan(20.9°): no steady flow exists, the layer must not accelerate, and it may only creep
+// as the regularised law allows. With Bercovier-Engelman, |tau|/(mu_s p) = g/sqrt(g^2 + lambda^2) and the stress
+// balance |tau|/p = tan(theta) give a uniform creep rate g_c = lambda tan(theta)/sqrt(mu_s^2 - tan^2(theta)), i.e. a
+// linear profile with surface speed u_c = g_c h = 1.0e-3 m/s (lambda = 0.1 1/s, h = 1 cm): that is the exact steady
+// state of the regularised equations, so a layer "at rest" up to the regularisation has max speed <= u_c. The bound
+// allows 25% for the discretisation (measured 0.94e-3 m/s with stress.implicit_forcing=pressure_balanced; 5.2e-3 m/s
+// with the gravity-forced implicit solve, whose stiff no-slip viscous operator carried 35% of the weight, so that the
+// pressure and the friction were 35% low at the bed; 1.5e-2 m/s before the surface overburden and mirrored-bed fixes).
+TEST(InclinedLayer, SubCriticalSlopeStaysAtRestUpToTheRegularisation) {
   const auto r = run_example("examples/validation/bagnold_layer.yaml",
-                             {"scene.angle=15", "scene.resolution=10", "scene.end_time=0.4"}, "static_layer");
+                             {"scene.angle=15", "scene.resolution=10", "scene.end_time=0.4",
+                              "stress.implicit_forcing=pressure_balanced"},
+                             "static_layer");
   ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
   ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
   expect_conserved(r);
@@ -59,8 +68,64 @@ TEST(InclinedLayer, SubCriticalSlopeDoesNotFlow) {
   std::size_t half = 0;
   while (half + 1 < t.size() && t[half] < 0.5 * t.back()) ++half;
   EXPECT_LT(v.back(), 1.25 * v[half] + 1e-4) << "the layer accelerates on a slope below its friction angle";
-  const double h = 0.01, lambda = 0.1, tt = std::tan(15 * M_PI / 180), ms = std::tan(20.9 * M_PI / 180);
-  std::printf("[ info ] creep speed %.4f m/s; Bercovier-Engelman bound %.4f m/s (not asserted)\n", v.back(),
-              lambda * h * tt / std::sqrt(ms * ms - tt * tt));
+  const auto& rh = r.summary["modules"]["rheology"]["parameters"];
+  const double h = 0.01, lambda = rh["regularisation_rate"].get<double>(), tt = std::tan(15 * M_PI / 180),
+               ms = std::tan(rh["friction_angle_static"].get<double>() * M_PI / 180);
+  const double u_c = lambda * h * tt / std::sqrt(ms * ms - tt * tt);
+  // Over the second half of the run: the start-up transient (tau = 0 at rest, so the first steps accelerate at up to
+  // g sin(theta) until the shear rate has mobilised the friction; measured 2.7e-3 m/s at t = 0.01 s, decayed to the
+  // creep speed by 0.03 s) is not the creep.
+  const auto& vmax = r.diagnostics.at("max_speed");
+  double late = 0;
+  for (std::size_t k = half; k < vmax.size(); ++k) late = std::max(late, vmax[k]);
+  EXPECT_LT(late, 1.25 * u_c) << "creeps faster than the regularised law's steady creep";
+  std::printf("[ info ] max speed %.3e m/s over the second half of the run; Bercovier-Engelman creep bound u_c = "
+              "%.3e m/s\n", late, u_c);
+  talus::validation::remove_run(r);
+}
+
+// Steady mu(I) flow down a periodic rough incline (../shared/reference/README.md §3, physical example): from rest,
+// 20 particles over the depth, the profile after 3.5 s (the slowest mode of the linearised mu(I) flow relaxes in
+// about h^2 / (mu'(I) d sqrt(g h cos) pi^2/4) ~ 0.9 s; measured: relL2 0.038 at 2 s, 0.015 at 3 s, 0.02 at 3.5-4 s,
+// steady to 0.3% in the mean after 3 s) against u(z) = (2/3)(I_theta/d) sqrt(g cos) [h^1.5 - (h - z)^1.5]. The issue's
+// target: relative L2 error within 3% over the bins z = (k + 1/2) dx, k < resolution.
+TEST(InclinedLayer, SteadyMuIFlowMatchesTheBagnoldProfile) {
+  const auto r = run_example("examples/validation/bagnold_layer.yaml", {"scene.end_time=3.5", "output.vtk=false"},
+                             "bagnold_layer");
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
+  ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
+  expect_conserved(r);
+  const auto& sc = r.summary["modules"]["scene"]["parameters"];
+  const auto& rh = r.summary["modules"]["rheology"]["parameters"];
+  const double deg = M_PI / 180, h = sc["depth"].get<double>(), th = sc["angle"].get<double>() * deg,
+               g = sc["gravity"].get<double>(), ms = std::tan(rh["friction_angle_static"].get<double>() * deg),
+               m2 = std::tan(rh["friction_angle_limit"].get<double>() * deg), I0 = rh["I0"].get<double>(),
+               d = rh["grain_diameter"].get<double>();
+  ASSERT_EQ(rh["grain_density"].get<double>(), sc["density"].get<double>()) << "else the sqrt(phi) factor applies";
+  const long N = sc["resolution"].get<long>();
+  const double I = I0 * (std::tan(th) - ms) / (m2 - std::tan(th));
+  auto bagnold = [&](double z) {
+    return 2.0 / 3.0 * I / d * std::sqrt(g * std::cos(th)) * (std::pow(h, 1.5) - std::pow(std::max(h - z, 0.0), 1.5));
+  };
+  std::ifstream in(r.dir / "velocity_profile.csv");
+  ASSERT_TRUE(in) << "no velocity_profile.csv in " << r.dir;
+  std::string line;
+  std::getline(in, line);  // z,u,count
+  double num = 0, den = 0;
+  long bins = 0;
+  while (std::getline(in, line)) {
+    double z, u, c;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &z, &u, &c), 3) << line;
+    if (z >= h) continue;  // particles above the layer (dilation) are not part of the profile
+    num += (u - bagnold(z)) * (u - bagnold(z)), den += bagnold(z) * bagnold(z), ++bins;
+  }
+  EXPECT_EQ(bins, N) << "every bin of the layer must hold particles";
+  const double err = std::sqrt(num / den);
+  EXPECT_LT(err, 0.03) << "relative L2 error of the profile against Bagnold";
+  const double mean_ref = 0.6 * bagnold(h);
+  EXPECT_NEAR(r.result("mean_velocity"), mean_ref, 0.03 * mean_ref);
+  std::printf("[ info ] Bagnold layer, %ld over the depth: relL2 = %.4f, mean %.4f m/s (ref %.4f), top bin %.4f m/s "
+              "(ref %.4f)\n", N, err, r.result("mean_velocity"), mean_ref, r.result("surface_velocity"),
+              bagnold((N - 0.5) * h / N));
   talus::validation::remove_run(r);
 }
