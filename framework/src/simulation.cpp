@@ -919,11 +919,11 @@ struct Simulation::Impl {
 
   /// Static/flowing flag per particle for the VTK frames (output.flowing_speed).
   void mark_flowing() {
-    const Real v0 = out_p.real("flowing_speed");
-    if (!(v0 > 0.0)) return;
+    const Real vmin = out_p.real("flowing_speed");
+    if (!(vmin > 0.0)) return;
     auto& ps = s.particles;
     auto& f = ps.has_scalar("flowing") ? ps.scalar("flowing") : ps.add_scalar("flowing");
-    for (std::size_t i = 0; i < ps.size(); ++i) f[i] = is_material(ps.kind[i]) && ps.v[i].norm() > v0 ? 1.0 : 0.0;
+    for (std::size_t i = 0; i < ps.size(); ++i) f[i] = is_material(ps.kind[i]) && ps.v[i].norm() > vmin ? 1.0 : 0.0;
   }
 
   /// One ISPH step.
