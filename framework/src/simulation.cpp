@@ -40,6 +40,11 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
             "Verlet skin as a fraction of the kernel support; the list is rebuilt when a particle moved half of it")
       .integer("sort_interval", 20, Range::closed(1, 1e9), "re-sort particles by cell every this many list rebuilds")
       .boolean("gradient_correction", true, "use the corrected kernel gradient L_a grad W_ab (eqs. 7-8)")
+      .choice("escape", "remove_detached", {"remove_detached", "fail"},
+              "a material particle outside the domain: remove_detached removes it if it has no material neighbour "
+              "within the kernel support (a grain ejected from the flow, e.g. off the end of the bed) and counts it "
+              "in summary.json (escaped: particles, mass, mass_fraction); fail stops the run. A particle that leaves "
+              "together with its neighbours always stops the run")
       .real("correction_floor", 0.25, "-", Range::closed(0.0, 1.0),
             "eigenvalues of the correction matrix B (eq. 8) below this are raised to it, so L = B^-1 amplifies a "
             "gradient at most ~1/floor (0.25: up to a corner's quarter support); 0 = eq. 8 as it stands, which "
@@ -284,6 +289,7 @@ struct Simulation::Impl {
     solver = make<PressureSolver>("pressure_solver", "eigen");
     implicit_stress = stress_p.string("integration") == "implicit";
     surface_half_layer_ = stress_p.string("surface_pressure") == "half_layer";
+    remove_escaped_ = sph_p.string("escape") == "remove_detached";
     surface_overburden_ = stress_p.string("surface_pressure") == "overburden";
     if (implicit_stress) {
       const std::string type = input.type_of("pressure_solver", "eigen");
@@ -903,19 +909,45 @@ struct Simulation::Impl {
   }
 
   void check_state() {
-    const auto& ps = s.particles;
+    auto& ps = s.particles;
+    const auto& P = s.pairs;
+    std::vector<std::uint8_t> keep;
+    const Real support2 = support * support;
     for (std::size_t i = 0; i < ps.size(); ++i) {
       if (!is_material(ps.kind[i])) continue;
       if (!ps.v[i].allFinite() || !ps.x[i].allFinite())
         throw RunError("velocity or position is not finite at step " + std::to_string(s.step) + " (t = " +
                        fmt(s.time) + " s, particle id " + std::to_string(ps.id[i]) + "): the run diverged");
+      bool outside = false;
       for (int k = 0; k < kDim; ++k)
-        if (!s.domain.periodic[k] && (ps.x[i][k] < s.domain.lower[k] - support || ps.x[i][k] > s.domain.upper[k] + support))
-          throw RunError("particle id " + std::to_string(ps.id[i]) + " left the domain at t = " + fmt(s.time) +
-                         " s, position (" + fmt(ps.x[i][0]) + ", " + fmt(ps.x[i][1]) +
-                         ") m: it crossed a wall or the domain is too small");
+        outside = outside || (!s.domain.periodic[k] &&
+                              (ps.x[i][k] < s.domain.lower[k] - support || ps.x[i][k] > s.domain.upper[k] + support));
+      if (!outside) continue;
+      // detached: no material neighbour within the kernel support (pairs of this step)
+      bool detached = i < P.n();
+      for (std::size_t q = detached ? P.offset[i] : 0; detached && q < P.offset[i + 1]; ++q)
+        detached = !(is_material(ps.kind[P.j[q]]) && P.r[q] * P.r[q] < support2);
+      const std::string where = "particle id " + std::to_string(ps.id[i]) + " left the domain at t = " + fmt(s.time) +
+                                " s, position (" + fmt(ps.x[i][0]) + ", " + fmt(ps.x[i][1]) + ") m";
+      if (!remove_escaped_ || !detached)
+        throw RunError(where + (detached ? "" : " together with its neighbours") +
+                       ": it crossed a wall or the domain is too small");
+      if (keep.empty()) keep.assign(ps.size(), 1);
+      keep[i] = 0;
+      ++escaped_particles_;
+      escaped_mass_ += ps.m[i];
+      if (escaped_log_.size() < 20) escaped_log_.push_back(where);
+    }
+    if (!keep.empty()) {
+      ps.compact(keep);
+      need_rebuild = true;
+      ++ordering_counter_;
     }
   }
+  bool remove_escaped_ = true;
+  std::size_t escaped_particles_ = 0;
+  Real escaped_mass_ = 0.0;
+  std::vector<std::string> escaped_log_;
 
   /// Static/flowing flag per particle for the VTK frames (output.flowing_speed).
   void mark_flowing() {
@@ -1012,7 +1044,11 @@ struct Simulation::Impl {
     j["talus_version"] = TALUS_VERSION_STRING;
     j["scene_file"] = input.file();
     j["status"] = status;
-    j["reason"] = reason;
+    j["reason"] = escaped_particles_ == 0
+                      ? reason
+                      : reason + "; " + std::to_string(escaped_particles_) +
+                            " detached particle(s) left the domain and were removed (mass fraction " +
+                            fmt(initial_mass > 0 ? escaped_mass_ / initial_mass : 0.0) + ", see escaped)";
     j["modules"] = modules_json;
     const auto& ps = s.particles;
     j["particles"] = {{"material", ps.count(Kind::material)},
@@ -1024,6 +1060,8 @@ struct Simulation::Impl {
     for (std::size_t i = 0; i < ps.size(); ++i)
       if (is_material(ps.kind[i])) mass += ps.m[i];
     j["mass"] = {{"initial", initial_mass}, {"final", mass}};
+    j["escaped"] = {{"particles", escaped_particles_}, {"mass", escaped_mass_},
+                    {"mass_fraction", initial_mass > 0 ? escaped_mass_ / initial_mass : 0.0}, {"first", escaped_log_}};
     j["discretisation"] = {{"dx", s.dx}, {"h", s.h}, {"rho0", s.rho0}, {"support_radius", support}};
     j["steps"] = s.step;
     j["simulated_time"] = s.time;

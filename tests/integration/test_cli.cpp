@@ -141,3 +141,40 @@ TEST(Cli, PlainProgressWhenNotATerminal) {
   EXPECT_EQ(r.out.find('\r'), std::string::npos) << "no bar redraws in a log";
   fs::remove_all(d);
 }
+
+namespace {
+std::string escape_scene(const std::string& extra) {
+  return std::string("plugins: [") + TALUS_TEST_PLUGIN_DIR + "/test_escape.so]\n" +
+         "scene: {type: test_escape" + extra + "}\nrheology: {type: newtonian}\noutput: {interval: 0}\n";
+}
+std::string slurp(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(Cli, DetachedParticleLeavingTheDomainIsRemovedAndCounted) {
+  const fs::path d = temp_dir("escape");
+  const fs::path f = write_scene(d, escape_scene(""));
+  Result r = run("run " + f.string() + " --plain --output " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string js = slurp(d / "out" / "summary.json");
+  EXPECT_NE(js.find("\"escaped\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"particles\": 1"), std::string::npos) << js;
+  EXPECT_NE(js.find("detached particle(s) left the domain and were removed"), std::string::npos) << js;
+}
+
+TEST(Cli, EscapeFailStopsTheRunAndAClumpAlwaysStopsIt) {
+  const fs::path d = temp_dir("escape_fail");
+  Result r = run("run " + write_scene(d, escape_scene("")).string() + " --plain --set sph.escape=fail --output " +
+                 (d / "a").string());
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("left the domain"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(d / "a" / "summary.json"));  // what it had written is kept
+  r = run("run " + write_scene(d, escape_scene(", with_neighbours: true")).string() + " --plain --output " +
+          (d / "b").string());
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("together with its neighbours"), std::string::npos) << r.out;
+}
