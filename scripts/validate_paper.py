@@ -89,7 +89,11 @@ def row_text(s):
     if s is None:
         return "| — | — | — | — | not run |"
     w = s["wall_time"]["total"]
-    return (f"| {s['particles']['material']} | {s['steps']} | {s['simulated_time']:.3f} | {w:.1f} | {s['status']} |")
+    esc = s.get("escaped", {})
+    status = s["status"] if s["status"] != "failed" else "failed: " + s.get("reason", "")[:90].replace("|", "/")
+    if esc.get("particles"):
+        status += f", {esc['particles']} detached particle(s) removed ({100 * esc['mass_fraction']:.2f}% of the mass)"
+    return (f"| {s['particles']['material']} | {s['steps']} | {s['simulated_time']:.3f} | {w:.1f} | {status} |")
 
 
 def run_all(cases):
