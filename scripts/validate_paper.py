@@ -128,7 +128,7 @@ def fig5(md):
             if c.model != label or s is None:
                 continue
             r = s["results"]
-            a = float(c.sets["scene.column.height"]) / D_I
+            a = next(t[0] for t in TABLE1 if abs(t[1] - float(c.sets["scene.column.height"])) < 1e-9)  # Table 1's a
             xs.append(a)
             ys.append(r.get("runout_normalised") or float("nan"))
             dev = (ys[-1] / lube(a) - 1) * 100 if ys[-1] == ys[-1] else float("nan")
@@ -151,7 +151,9 @@ def fig6(md):
     angles = [4.2, 10, 15, 20, 25]
     models = [("MC 31°", mohr_coulomb(31)), ("μ(I)", MU_I)]
     cols = [(0.6, 0.6 * D_I, 6448), (2.0, 2.0 * D_I, 8192)]
-    cases = [collapse(f"slope_a{a}_th{th}_{'MC31' if 'MC' in lab else 'muI'}", a, h, n, sets, lab, angle=th)
+    # on steep beds the flow takes longer to stop: 8 s of simulated time at most (the rest criterion ends it earlier)
+    cases = [collapse(f"slope_a{a}_th{th}_{'MC31' if 'MC' in lab else 'muI'}", a, h, n, sets, lab, angle=th,
+                      extra={"scene.end_time": 8.0})
              for a, h, n in cols for th in angles for lab, sets in models]
     res = run_all(cases)
     md += ["## Fig. 6: unidirectional collapses on inclined beds", "",
