@@ -446,6 +446,8 @@ def main():
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run")
     ap.add_argument("--rerun", action="store_true", help="rerun cases that already have results")
     ARGS = ap.parse_args()
+    global RUNS
+    RUNS = RUNS / f"scale{ARGS.scale:g}"  # runs of each scale kept apart (a case is reused only at its own scale)
     DOCS.mkdir(exist_ok=True)
     md = ["# Validation: He & Liang column collapses", "",
           f"Command: `python3 scripts/validate_paper.py --scale {ARGS.scale} --only {ARGS.only}`  ",

@@ -20,5 +20,9 @@ rheology: {type: mu_i}
 boundary: {type: dummy_particles, layers: 3, slip: no_slip}
 stress: {integration: implicit}   # static regions have eta = mu p/|gamma_dot| ~ 1e4 Pa s: explicit would need dt ~ 1e-8 s
 free_surface: {type: free_surface_density, beta: 0.99}
+# dry grains carry no tension: negative projection pressures are clamped to 0 after each solve (measured on the
+# a = 7 mu(I) collapse at 1183 particles: max speed 5.0 m/s, above the 3.4 m/s free fall of the column top, and 2
+# particles ejected off the bed without; 2.25 m/s and none with it; a = 2 runout 2.50 -> 2.53)
+projection: {no_tension: true}
 pressure_solver: {type: eigen}
 output: {interval: 0.05}
