@@ -220,7 +220,10 @@ def velocity_snapshots(md, name, h, times):
         md.append(f"(snapshots of {name}: run failed)")
         return
     dt = 0.01
-    fig, axes = plt.subplots(len(times), 1, figsize=(7, 2.0 * len(times)))
+    last = [r for r in csv.DictReader(open(frames[-1])) if r["kind"] == "0"]
+    xmax = max(float(r["x"]) for r in last) * 1.05
+    ymax = h * 1.05
+    fig, axes = plt.subplots(len(times), 1, figsize=(7, 1.2 + 6.0 * ymax / xmax * len(times)), sharex=True)
     for ax, t in zip(axes, times):
         k = min(int(round(t / dt)), len(frames) - 1)
         rows = [r for r in csv.DictReader(open(frames[k])) if r["kind"] == "0"]
@@ -229,6 +232,8 @@ def velocity_snapshots(md, name, h, times):
         v = [math.hypot(float(r["vx"]), float(r["vy"])) for r in rows]
         sc = ax.scatter(x, y, c=v, s=1, cmap="viridis", vmin=0, vmax=max(1e-6, max(v)))
         ax.set_aspect("equal")
+        ax.set_xlim(-0.01, xmax)
+        ax.set_ylim(-0.005, ymax)
         ax.set_title(f"t = {k * dt:.2f} s", fontsize=8)
         fig.colorbar(sc, ax=ax, label="|v| [m/s]")
     stamp(fig, "python3 scripts/validate_paper.py --only fig23")
