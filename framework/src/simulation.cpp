@@ -1044,11 +1044,7 @@ struct Simulation::Impl {
     j["talus_version"] = TALUS_VERSION_STRING;
     j["scene_file"] = input.file();
     j["status"] = status;
-    j["reason"] = escaped_particles_ == 0
-                      ? reason
-                      : reason + "; " + std::to_string(escaped_particles_) +
-                            " detached particle(s) left the domain and were removed (mass fraction " +
-                            fmt(initial_mass > 0 ? escaped_mass_ / initial_mass : 0.0) + ", see escaped)";
+    j["reason"] = reason;
     j["modules"] = modules_json;
     const auto& ps = s.particles;
     j["particles"] = {{"material", ps.count(Kind::material)},
@@ -1187,6 +1183,10 @@ struct Simulation::Impl {
       } catch (...) {
       }
     }
+    if (escaped_particles_ > 0)
+      reason += "; " + std::to_string(escaped_particles_) +
+                " detached particle(s) left the domain and were removed (mass fraction " +
+                fmt(initial_mass > 0 ? escaped_mass_ / initial_mass : 0.0) + ", see escaped in summary.json)";
     write_summary(status, reason);
     return {status, reason, dir};
   }
