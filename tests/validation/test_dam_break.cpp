@@ -3,6 +3,7 @@
 // behind the shallow-water (Ritter) front Z = 1 + 2T, the upper bound for n^2 = 2. The 10% agreement with the
 // experiments (front_error_max) is reported but not asserted: inviscid ISPH runs ahead of both data sets
 // (+19% at 40 particles across, docs/verification.md), and the tolerance is not loosened to pass.
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 
@@ -31,4 +32,26 @@ TEST(DamBreak, FrontAdvancesBehindTheShallowWaterBound) {
   EXPECT_TRUE(std::isfinite(err));
   std::printf("[ info ] front_error_max at 20 particles across = %.3f (target 0.10, not asserted)\n", err);
   talus::validation::remove_run(r);
+}
+
+TEST(DamBreak, BelosAndEigenGiveTheSameFront) {
+  // same scene, same steps: the two pressure solvers stop at the same relative residual (1e-8), so the fronts may
+  // differ only by the solver tolerance amplified over the run; one particle spacing is far above that and far below
+  // any formulation difference (docs/verification.md: +18.7% to +21.9% between formulations at 40 across)
+  if (!std::filesystem::exists(std::filesystem::path(TALUS_PLUGIN_DIR) / "belos.so"))
+    GTEST_SKIP() << "built without Trilinos (TALUS_WITH_TRILINOS=OFF)";
+  const std::vector<std::string> sets = {"scene.resolution=12", "scene.end_time_normalised=1.5"};
+  const auto e = run_example("examples/verification/dam_break.yaml", sets, "dam_break_eigen");
+  auto sb = sets;
+  sb.push_back("pressure_solver.type=belos");
+  const auto b = run_example("examples/verification/dam_break.yaml", sb, "dam_break_belos");
+  ASSERT_EQ(e.exit_code, 0) << "see " << e.dir;
+  ASSERT_EQ(b.exit_code, 0) << "see " << b.dir;
+  const auto& Ze = e.diagnostics.at("front_normalised");
+  const auto& Zb = b.diagnostics.at("front_normalised");
+  ASSERT_GT(Ze.size(), 5u);
+  EXPECT_NEAR(Ze.back(), Zb.back(), 1.0 / 12);
+  EXPECT_EQ(e.summary["steps"], b.summary["steps"]);
+  talus::validation::remove_run(e);
+  talus::validation::remove_run(b);
 }

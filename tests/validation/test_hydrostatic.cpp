@@ -10,6 +10,7 @@
 //  - from a disordered start the only energy available is the potential energy of the displacement: no particle can
 //    move faster than sqrt(2 g delta) with delta the largest vertical displacement.
 #include <cmath>
+#include <filesystem>
 
 #include "validation_run.hpp"
 
@@ -64,6 +65,20 @@ TEST(Hydrostatic, DisorderedStartStaysBoundedAndInside) {
   const double v_bound = std::sqrt(2 * kG * perturbation * dx) / std::sqrt(kG * kH);
   EXPECT_LT(r.result("max_speed_normalised_over_run"), v_bound);
   EXPECT_LT(r.result("base_pressure_error"), 0.02);
+  expect_conserved(r);
+  talus::validation::remove_run(r);
+}
+
+TEST(Hydrostatic, StaysAtRestWithTheBelosSolver) {
+  // the same checks with the Trilinos Belos/Ifpack2 pressure solver (issue: both solvers pass the verification scenes)
+  if (!std::filesystem::exists(std::filesystem::path(TALUS_PLUGIN_DIR) / "belos.so"))
+    GTEST_SKIP() << "built without Trilinos (TALUS_WITH_TRILINOS=OFF)";
+  const auto r = run_example(kScene, {"scene.end_time=1.0", "pressure_solver.type=belos"}, "hydrostatic_rest_belos");
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
+  ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
+  EXPECT_LT(r.result("base_pressure_error"), 0.02);
+  EXPECT_LT(r.result("profile_error"), std::sqrt(3.0) * kHalfCell + 0.005);
+  EXPECT_LT(r.result("max_speed_normalised_over_run"), 1e-3);
   expect_conserved(r);
   talus::validation::remove_run(r);
 }
