@@ -103,7 +103,8 @@ def run_all(cases):
 
 
 def stamp(fig, cmd):
-    fig.text(0.01, 0.005, f"{cmd} — {platform.node()} — {datetime.date.today().isoformat()}", fontsize=6,
+    fig.text(0.01, 0.005, f"{cmd} --scale {ARGS.scale:g} — {platform.node()} — {datetime.date.today().isoformat()} — "
+             f"commit {commit()}", fontsize=6,
              color="gray")
 
 
@@ -203,7 +204,7 @@ def fig4(md):
             ax.plot([p[0] for p in rows], [p[1] for p in rows], label=f"{n} (a = {a})")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("height [m]")
-    ax.set_aspect("equal")
+    extent_to_deposit(ax)  # x up to the farthest deposit, heights exaggerated (aspect auto)
     ax.legend(fontsize=7)
     stamp(fig, "python3 scripts/validate_paper.py --only fig4")
     fig.tight_layout()
@@ -263,6 +264,17 @@ def slow_case(name, schedule, resolution, extra=None):
     return Case(name, sets, "MC 31°")
 
 
+def extent_to_deposit(ax):
+    xmax = 0.0
+    for line in ax.get_lines():
+        for x, y in zip(line.get_xdata(), line.get_ydata()):
+            if y > 0:
+                xmax = max(xmax, x)
+    if xmax > 0:
+        ax.set_xlim(0, 1.05 * xmax)
+    ax.set_ylim(bottom=0)
+
+
 def read_profile(case):
     p = RUNS / case.name / "deposit_profile.csv"
     if not p.exists():
@@ -314,7 +326,7 @@ def table2(md):
         ax.plot([p[0] / D_SR for p in prof], [p[1] / D_SR for p in prof], lw=1, label=label)
     ax.set_xlabel("x / d_i")
     ax.set_ylabel("height / d_i")
-    ax.set_aspect("equal")
+    extent_to_deposit(ax)  # x up to the farthest deposit, heights exaggerated (aspect auto)
     ax.legend(fontsize=7)
     stamp(fig, "python3 scripts/validate_paper.py --only table2")
     fig.tight_layout()
