@@ -81,6 +81,16 @@ Real ColumnCollapse::slow_release_runout(Real a, Real theta_s) {
 
 long ColumnCollapse::rows_of(Real a, Real dx) const { return std::max<long>(1, std::lround(a * d_i_ / dx)); }
 
+// Rows of part k of the schedule by cumulative rounding: parts 0..k together hold round(sum a_j d_i / dx) rows, so
+// the released total is the specified total to the nearest row however many parts it is cut into (rounding each
+// part on its own lost 3 of 78 rows for the ten-step release of Table 2 at 26 across).
+long ColumnCollapse::part_rows(std::size_t k, Real dx) const {
+  Real before = 0;
+  for (std::size_t j = 0; j < k; ++j) before += schedule_[j];
+  const long r0 = std::lround(before * d_i_ / dx), r1 = std::lround((before + schedule_[k]) * d_i_ / dx);
+  return std::max<long>(1, r1 - r0);
+}
+
 Real ColumnCollapse::lube_runout(Real a) {
   if (a <= 1.8) return 1.2 * a;
   if (a >= 2.8) return 1.9 * std::cbrt(a * a);
@@ -93,7 +103,7 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   if (particles_ > 0) nx = std::max<long>(4, std::lround(std::sqrt(static_cast<Real>(particles_) / a)));
   s.dx = d_i_ / static_cast<Real>(nx);
   columns_ = full_width_ ? 2 * nx : nx;
-  const long ny = rows_of(schedule_[0], s.dx);
+  const long ny = part_rows(0, s.dx);
   s.rho0 = rho_;
   s.gravity = g_ * Vec(std::sin(theta_), -std::cos(theta_));
   const Real H = ny * s.dx;
@@ -101,7 +111,7 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   Real H_total = H;
   if (schedule_.size() > 1) {
     H_total = 0;
-    for (Real ak : schedule_) H_total += (rows_of(ak, s.dx) + 1) * s.dx;
+    for (std::size_t k = 0; k < schedule_.size(); ++k) H_total += (part_rows(k, s.dx) + 1) * s.dx;
   }
   const Real x0 = full_width_ ? -d_i_ : 0.0;
   const std::size_t n0 = geometry::fill_rectangle(s.particles, Vec(x0, 0), Vec(d_i_, H), s.dx, rho_);
@@ -186,7 +196,7 @@ bool ColumnCollapse::update(State& s) {
   Stage st;
   st.aspect_ratio = schedule_[stages_.size()];
   st.start_time = s.time;
-  st.particles = add_part(s, rows_of(st.aspect_ratio, s.dx));
+  st.particles = add_part(s, part_rows(stages_.size(), s.dx));
   stages_.push_back(st);
   pe0_ = potential(s);
   rest_since_ = -1;

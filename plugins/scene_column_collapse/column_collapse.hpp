@@ -105,6 +105,7 @@ class ColumnCollapse : public Scene {
   Profile profile(const State& s) const;
   std::size_t add_part(State& s, long rows);
   long rows_of(Real a, Real dx) const;
+  long part_rows(std::size_t k, Real dx) const;
 
   Real d_i_, h_i_, theta_, bed_length_, rho_, g_, end_time_, ke_fraction_, rest_duration_;
   long resolution_, particles_;
