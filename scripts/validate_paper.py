@@ -306,8 +306,10 @@ def table2(md):
            f"d_i = {D_SR} m (half-width), {res_n} particles across d_i; each part is added on the deposit at rest. "
            "θ_s: slope of the final flank between 10% and 90% of the largest height; relation "
            "Δd/d_i = sqrt(2a/tan θ_s) − 1 (reference README §2).", "",
-           "| release | stages | Δd/d_i | θ_s [°] | relation at θ_s | deviation | h_∞/d_i | particles | steps | simulated [s] | wall [s] | status |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "A_dep: area under the final deposit profile over d_i² (the released area is a = 3); "
+           "relation with A_dep: sqrt(2 A_dep / tan θ_s) − 1, the same wedge relation with the area the deposit has.", "",
+           "| release | stages | Δd/d_i | θ_s [°] | relation at θ_s | deviation | A_dep/d_i² | relation with A_dep | deviation | h_∞/d_i | particles | steps | simulated [s] | wall [s] | status |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     fig, ax = plt.subplots(figsize=(7, 3.2))
     profiles = {}
     for (label, sch), c, s in zip(TABLE2, cases, res):
@@ -319,9 +321,12 @@ def table2(md):
         rel = r.get("slow_release_runout_normalised") or float("nan")
         ro = r.get("runout_normalised") or float("nan")
         dev = (ro / rel - 1) * 100 if rel == rel and ro == ro else float("nan")
-        md.append(f"| {label} | {int(r.get('stages', 0))}/{len(sch)} | {ro:.3f} | {th:.1f} | {rel:.3f} | {dev:+.1f}% | "
-                  f"{(r.get('final_height_normalised') or float('nan')):.3f} " + row_text(s))
         prof = half_profile(read_profile(c))
+        area = (sum(h for _, h in prof) * (prof[1][0] - prof[0][0]) / D_SR ** 2) if len(prof) > 1 else float("nan")
+        rel_a = math.sqrt(2 * area / math.tan(math.radians(th))) - 1 if th == th and th > 0 else float("nan")
+        md.append(f"| {label} | {int(r.get('stages', 0))}/{len(sch)} | {ro:.3f} | {th:.1f} | {rel:.3f} | {dev:+.1f}% | "
+                  f"{area:.3f} | {rel_a:.3f} | {(ro / rel_a - 1) * 100:+.1f}% | "
+                  f"{(r.get('final_height_normalised') or float('nan')):.3f} " + row_text(s))
         profiles[label] = prof
         ax.plot([p[0] / D_SR for p in prof], [p[1] / D_SR for p in prof], lw=1, label=label)
     ax.set_xlabel("x / d_i")
@@ -352,8 +357,8 @@ def fig8(md):
     md += ["## Fig. 8: sudden collapse against slow release (symmetric, Mohr–Coulomb 31°)", "",
            f"d_i = {D_SR} m (half-width), {res_n} particles across d_i; slow release: a first part of aspect ratio "
            "min(1, a), then parts of 0.5.", "",
-           "| a | sudden Δd/d_i | slow Δd/d_i | gap (sudden/slow − 1) | θ_s slow [°] | relation at θ_s | Lube | wall sudden [s] | wall slow [s] |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "| a | sudden Δd/d_i | slow Δd/d_i | gap (sudden/slow − 1) | θ_s slow [°] | relation at θ_s | A_dep/(a d_i²) slow | relation with A_dep | Lube | wall sudden [s] | wall slow [s] |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     fig, ax = plt.subplots(figsize=(6, 4.5))
     xs, ys_s, ys_l, ys_rel = [], [], [], []
     for a, s1, s2 in zip(FIG8_A, rs, rl):
@@ -365,8 +370,11 @@ def fig8(md):
         rel = r2.get("slow_release_runout_normalised") or float("nan")
         w1 = s1["wall_time"]["total"] if s1 else float("nan")
         w2 = s2["wall_time"]["total"] if s2 else float("nan")
-        md.append(f"| {a} | {a1:.3f} | {a2:.3f} | {(a1 / a2 - 1) * 100:+.1f}% | {th:.1f} | {rel:.3f} | {lube(a):.3f} | "
-                  f"{w1:.0f} | {w2:.0f} |")
+        prof = half_profile(read_profile(slow[FIG8_A.index(a)]))
+        area = (sum(h for _, h in prof) * (prof[1][0] - prof[0][0]) / D_SR ** 2) if len(prof) > 1 else float("nan")
+        rel_a = math.sqrt(2 * area / math.tan(math.radians(th))) - 1 if th == th and th > 0 else float("nan")
+        md.append(f"| {a} | {a1:.3f} | {a2:.3f} | {(a1 / a2 - 1) * 100:+.1f}% | {th:.1f} | {rel:.3f} | {area / a:.3f} | "
+                  f"{rel_a:.3f} | {lube(a):.3f} | {w1:.0f} | {w2:.0f} |")
         xs.append(a), ys_s.append(a1), ys_l.append(a2), ys_rel.append(rel)
     aa = [x / 10 for x in range(5, 90)]
     ax.plot(aa, [lube(x) for x in aa], "k--", lw=0.8, label="Lube et al. 2005")
