@@ -73,3 +73,25 @@ TEST(SlowRelease, TwoStepsConserveTheSpecifiedMassAndDoNotOverlap) {
               r.result("slow_release_runout_normalised"), r.result("min_spacing_at_placement"));
   talus::validation::remove_run(r);
 }
+
+// Four parts of a = 0.25 at 6 particles across: each part alone would round 1.5 rows to 2 (8 rows in all for a total
+// a = 1, i.e. 6 rows); cumulative rounding releases exactly the specified total, 6 x 6 particles, in parts of 2/1/2/1.
+TEST(SlowRelease, PartsReleaseTheSpecifiedTotalToTheNearestRow) {
+  const auto r = run_example("examples/collapse/column_collapse.yaml",
+                             {"scene.resolution=6", "scene.release_schedule=[0.25, 0.25, 0.25, 0.25]",
+                              "scene.end_time=8", "output.vtk=false"},
+                             "release_rounding");
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
+  ASSERT_EQ(r.summary["status"], "finished") << r.summary["reason"];
+  const auto stages = read_stages(r.dir / "release_stages.csv");
+  ASSERT_EQ(stages.size(), 4u);
+  long total = 0;
+  for (const auto& st : stages) {
+    EXPECT_GE(st.particles, 6 * 1);
+    EXPECT_LE(st.particles, 6 * 2);
+    total += st.particles;
+  }
+  EXPECT_EQ(total, 6 * 6);
+  EXPECT_EQ(r.summary["particles"]["material"].get<double>(), 36.0);
+  talus::validation::remove_run(r);
+}
