@@ -3,7 +3,6 @@
 // behind the shallow-water (Ritter) front Z = 1 + 2T, the upper bound for n^2 = 2. The 10% agreement with the
 // experiments (front_error_max) is reported but not asserted: inviscid ISPH runs ahead of both data sets
 // (+19% at 40 particles across, docs/verification.md), and the tolerance is not loosened to pass.
-#include <filesystem>
 #include <cmath>
 #include <cstdio>
 
@@ -38,8 +37,7 @@ TEST(DamBreak, BelosAndEigenGiveTheSameFront) {
   // same scene, same steps: the two pressure solvers stop at the same relative residual (1e-8), so the fronts may
   // differ only by the solver tolerance amplified over the run; one particle spacing is far above that and far below
   // any formulation difference (docs/verification.md: +18.7% to +21.9% between formulations at 40 across)
-  if (!std::filesystem::exists(std::filesystem::path(TALUS_PLUGIN_DIR) / "belos.so"))
-    GTEST_SKIP() << "built without Trilinos (TALUS_WITH_TRILINOS=OFF)";
+  if (!talus::validation::has_plugin("belos")) GTEST_SKIP() << "built without Trilinos (TALUS_WITH_TRILINOS=OFF)";
   const std::vector<std::string> sets = {"scene.resolution=12", "scene.end_time_normalised=1.5"};
   const auto e = run_example("examples/verification/dam_break.yaml", sets, "dam_break_eigen");
   auto sb = sets;

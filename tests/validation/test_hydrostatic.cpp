@@ -10,7 +10,8 @@
 //  - from a disordered start the only energy available is the potential energy of the displacement: no particle can
 //    move faster than sqrt(2 g delta) with delta the largest vertical displacement.
 #include <cmath>
-#include <filesystem>
+#include <string>
+#include <vector>
 
 #include "validation_run.hpp"
 
@@ -30,8 +31,10 @@ void expect_conserved(const talus::validation::Run& r) {
 
 }  // namespace
 
-TEST(Hydrostatic, StaysAtRestFromTheHydrostaticState) {
-  const auto r = run_example(kScene, {"scene.end_time=1.0"}, "hydrostatic_rest");
+// The column started in hydrostatic balance stays there for 1 s (both pressure solvers run this).
+static void expect_stays_at_rest(std::vector<std::string> sets, const std::string& name) {
+  sets.push_back("scene.end_time=1.0");
+  const auto r = run_example(kScene, sets, name);
   ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
   ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
   EXPECT_LT(r.result("base_pressure_error"), 0.02);
@@ -41,6 +44,8 @@ TEST(Hydrostatic, StaysAtRestFromTheHydrostaticState) {
   expect_conserved(r);
   talus::validation::remove_run(r);
 }
+
+TEST(Hydrostatic, StaysAtRestFromTheHydrostaticState) { expect_stays_at_rest({}, "hydrostatic_rest"); }
 
 TEST(Hydrostatic, SettlesFromZeroPressure) {
   // the pressure field is built by the projection alone; the column must come to rest at the hydrostatic state
@@ -71,14 +76,6 @@ TEST(Hydrostatic, DisorderedStartStaysBoundedAndInside) {
 
 TEST(Hydrostatic, StaysAtRestWithTheBelosSolver) {
   // the same checks with the Trilinos Belos/Ifpack2 pressure solver (issue: both solvers pass the verification scenes)
-  if (!std::filesystem::exists(std::filesystem::path(TALUS_PLUGIN_DIR) / "belos.so"))
-    GTEST_SKIP() << "built without Trilinos (TALUS_WITH_TRILINOS=OFF)";
-  const auto r = run_example(kScene, {"scene.end_time=1.0", "pressure_solver.type=belos"}, "hydrostatic_rest_belos");
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
-  ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
-  EXPECT_LT(r.result("base_pressure_error"), 0.02);
-  EXPECT_LT(r.result("profile_error"), std::sqrt(3.0) * kHalfCell + 0.005);
-  EXPECT_LT(r.result("max_speed_normalised_over_run"), 1e-3);
-  expect_conserved(r);
-  talus::validation::remove_run(r);
+  if (!talus::validation::has_plugin("belos")) GTEST_SKIP() << "built without Trilinos (TALUS_WITH_TRILINOS=OFF)";
+  expect_stays_at_rest({"pressure_solver.type=belos"}, "hydrostatic_rest_belos");
 }

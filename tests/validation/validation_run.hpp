@@ -33,6 +33,11 @@ struct Run {
 inline std::string quote(const std::string& s) { return "'" + s + "'"; }
 
 /// Run example `scene` (path relative to the source tree) with `--set` overrides; `name` names the result folder.
+/// Whether the plug-in NAME.so was built (optional ones, e.g. belos without Trilinos, may be absent).
+inline bool has_plugin(const std::string& name) {
+  return std::filesystem::exists(std::filesystem::path(TALUS_PLUGIN_DIR) / (name + ".so"));
+}
+
 inline Run run_example(const std::string& scene, const std::vector<std::string>& sets, const std::string& name) {
   Run r;
   r.dir = fs::temp_directory_path() / ("talus_validation_" + std::to_string(::getpid()) + "_" + name);
