@@ -187,15 +187,21 @@ SolveStats EigenSolver::solve(const SparseSystem& A, std::span<const Real> b, st
                       m.last_iterations > (1.0 + m.refactor_growth) * m.base_iterations + 2.0;
   const bool lag = std::holds_alternative<Ic>(m.precond) && same_rows && !slowed &&
                    m.solves_since_factor < m.refactor_interval && (!new_pattern || m.refactor_interval > 1);
-  bool fresh = false, factorised = true;
-  if (!same_values && !lag) {
+  // (re)factorise the preconditioner for the current matrix; false if the IC factorisation failed
+  const auto factorise = [&](bool analyse) {
+    bool ok = true;
     std::visit(
         [&](auto& pc) {
-          if (new_pattern || !m.analysed) pc.analyzePattern(view);
+          if (analyse) pc.analyzePattern(view);
           pc.factorize(view);
-          if constexpr (std::is_same_v<std::decay_t<decltype(pc)>, Ic>) factorised = pc.info() == Eigen::Success;
+          if constexpr (std::is_same_v<std::decay_t<decltype(pc)>, Ic>) ok = pc.info() == Eigen::Success;
         },
         m.precond);
+    return ok;
+  };
+  bool fresh = false, factorised = true;
+  if (!same_values && !lag) {
+    factorised = factorise(new_pattern || !m.analysed);
     fresh = true;
     m.solves_since_factor = 0;
     m.base_iterations = -1;
@@ -217,23 +223,26 @@ SolveStats EigenSolver::solve(const SparseSystem& A, std::span<const Real> b, st
   const Eigen::Map<const Eigen::VectorXd> rhs(b.data(), n);
   Eigen::Map<Eigen::VectorXd> sol(x.data(), n);
   const EigenThreads threads(m.threads);
-  std::visit([&](const auto& pc) { pcg(view, rhs, sol, pc, m.tolerance, m.max_iterations, m.work, stats); }, m.precond);
+  const auto run_cg = [&] {
+    std::visit([&](const auto& pc) { pcg(view, rhs, sol, pc, m.tolerance, m.max_iterations, m.work, stats); },
+               m.precond);
+  };
+  run_cg();
   stats.solve_seconds = seconds_since(t1);
   ++m.solves_since_factor;
   m.last_iterations = stats.iterations;
   if (fresh || m.base_iterations < 0) m.base_iterations = stats.iterations;
   if (!stats.converged && !fresh) {
     // a stale factor that did not get there: refactorise for the current matrix and continue from where CG stopped
-    std::visit(
-        [&](auto& pc) {
-          if (new_pattern) pc.analyzePattern(view);
-          pc.factorize(view);
-        },
-        m.precond);
+    if (!factorise(new_pattern)) {
+      m.analysed = false;
+      stats.message = "eigen: the " + m.preconditioner + " factorisation failed (matrix not positive definite?)";
+      return stats;
+    }
     m.solves_since_factor = 0;
     const int before = stats.iterations;
     const auto t2 = std::chrono::steady_clock::now();
-    std::visit([&](const auto& pc) { pcg(view, rhs, sol, pc, m.tolerance, m.max_iterations, m.work, stats); }, m.precond);
+    run_cg();
     stats.solve_seconds += seconds_since(t2);
     stats.iterations += before;
     m.base_iterations = stats.iterations - before;
