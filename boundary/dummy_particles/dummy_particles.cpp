@@ -1,5 +1,7 @@
 #include "dummy_particles.hpp"
 
+#include "talus/sph.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -45,21 +47,8 @@ void DummyParticles::set_pressure(State& s) {
     grad_p_.resize(ps.size());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t f = 0; f < n; ++f) {
-      grad_p_[f].setZero();
-      if (!is_material(ps.kind[f])) continue;
-      Mat B = Mat::Zero();
-      Vec g = Vec::Zero();
-      for (std::size_t q = P.offset[f]; q < P.offset[f + 1]; ++q) {
-        const Index b = P.j[q];
-        if (!is_material(ps.kind[b])) continue;
-        const Real Vb = ps.m[b] / ps.rho[b];
-        B.noalias() -= Vb * P.gradW[q] * P.xab[q].transpose();
-        g.noalias() += Vb * (ps.p[b] - ps.p[f]) * P.gradW[q];
-      }
-      const Real det = B.determinant();
-      // only where the material support is well spread (condition number below about 10): in a film one or two
-      // particles thick the material-only matrix is near-singular and the gradient would be noise
-      if (std::isfinite(det) && std::abs(det) > 0.2 * 0.5 * B.squaredNorm()) grad_p_[f] = B.inverse() * g;
+      grad_p_[f] = is_material(ps.kind[f]) ? sph::material_gradient(s, static_cast<std::size_t>(f), ps.p)
+                                            : Vec(Vec::Zero());
     }
   }
 #pragma omp parallel for schedule(static)

@@ -709,17 +709,7 @@ struct Simulation::Impl {
       if (!near_wall) continue;
       // a's own pressure gradient, renormalised over its material neighbours; only where that support is well
       // spread (condition number below about 10): in a film one or two particles thick it would be noise
-      Mat B = Mat::Zero();
-      Vec g = Vec::Zero(), own = Vec::Zero();
-      for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
-        const Index b = P.j[q];
-        if (!is_material(ps.kind[b])) continue;
-        const Real Vb = ps.m[b] / ps.rho[b];
-        B.noalias() -= Vb * P.gradW[q] * P.xab[q].transpose();
-        g.noalias() += Vb * (ps.p[b] - ps.p[a]) * P.gradW[q];
-      }
-      const Real det = B.determinant();
-      if (std::isfinite(det) && std::abs(det) > 0.2 * 0.5 * B.squaredNorm()) own = B.inverse() * g;
+      const Vec own = sph::material_gradient(s, static_cast<std::size_t>(a), ps.p);
       for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
         const Index w = P.j[q];
         if (is_material(ps.kind[w])) continue;

@@ -93,6 +93,22 @@ void correct_gradients(State& s, std::span<const std::uint8_t> use, std::span<Ma
   }
 }
 
+Vec material_gradient(const State& s, std::size_t a, std::span<const Real> f) {
+  const PairList& P = s.pairs;
+  const ParticleSet& ps = s.particles;
+  Mat B = Mat::Zero();
+  Vec g = Vec::Zero();
+  for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
+    const Index b = P.j[q];
+    if (!is_material(ps.kind[b])) continue;
+    const Real Vb = ps.m[b] / ps.rho[b];
+    B.noalias() -= Vb * P.gradW[q] * P.xab[q].transpose();
+    g.noalias() += Vb * (f[b] - f[a]) * P.gradW[q];
+  }
+  const Real det = B.determinant();
+  return std::isfinite(det) && std::abs(det) > 0.2 * 0.5 * B.squaredNorm() ? Vec(B.inverse() * g) : Vec(Vec::Zero());
+}
+
 void summation_density(State& s, Real w0) {
   const PairList& pl = s.pairs;
   ParticleSet& ps = s.particles;

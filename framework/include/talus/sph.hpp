@@ -22,6 +22,13 @@ void update_pair_geometry(State& s, const Kernel& kernel);
 /// its neighbours' pressures tenfold (measured: ejections at twice the free-fall speed in tall collapses).
 void correct_gradients(State& s, std::span<const std::uint8_t> use = {}, std::span<Mat> L = {}, Real floor = 0.0);
 
+/// Gradient of `f` at particle a from its material neighbours only, renormalised over them (eq. 8 with that subset,
+/// uncorrected pair gradients), so that it does not depend on boundary values still to be computed. Zero where that
+/// support is not well spread (condition number above about 10, e.g. a film one or two particles thick), where the
+/// material-only matrix is near-singular and the gradient would be noise. Used to continue a material field into
+/// the walls (dummy-particle pressure, per-pair wall extension).
+Vec material_gradient(const State& s, std::size_t a, std::span<const Real> f);
+
 /// rho_sum_a = sum_b m_b W_ab + m_a W(0) over all neighbours (boundary particles included).
 void summation_density(State& s, Real w0);
 
