@@ -4,7 +4,8 @@ for each pressure solver, median of several runs. Writes docs/benchmarks.md.
 
     python3 scripts/bench_dam_break.py [--runs 5] [--steps 300] [--threads 2] [--solvers eigen,eigen:diagonal,belos]
 
-A solver is a pressure_solver type, optionally with an eigen preconditioner after a colon (eigen:incomplete_cholesky).
+A solver is a pressure_solver type, optionally followed by a colon and '+'-separated options, each an eigen
+preconditioner name or a key=value of the pressure_solver block (eigen:incomplete_cholesky, eigen:blocks=1).
 
 Run it on an otherwise idle machine: OpenMP threads and other processes share the two cores.
 """
@@ -16,14 +17,17 @@ SCENE = ROOT / "examples" / "verification" / "dam_break.yaml"
 
 
 def run(resolution, solver, steps, threads):
-    solver, _, precond = solver.partition(":")
+    """solver: a pressure_solver type, optionally ':' and '+'-separated options, each a preconditioner name or a
+    key=value of the solver block (eigen:incomplete_cholesky, eigen:blocks=1)."""
+    solver, _, options = solver.partition(":")
     with tempfile.TemporaryDirectory() as tmp:
         out = pathlib.Path(tmp) / "run"
         cmd = [str(TALUS), "run", str(SCENE), "--quiet", "--output", str(out),
                "--set", f"scene.resolution={resolution}", "--set", f"pressure_solver.type={solver}",
                "--set", f"time.max_steps={steps}", "--set", "output.vtk=false"]
-        if precond:
-            cmd += ["--set", f"pressure_solver.preconditioner={precond}"]
+        for opt in filter(None, options.split("+")):
+            key, eq, value = opt.partition("=")
+            cmd += ["--set", f"pressure_solver.{key}={value}" if eq else f"pressure_solver.preconditioner={opt}"]
         env = dict(os.environ, OMP_NUM_THREADS=str(threads))
         subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
         return json.loads((out / "summary.json").read_text())

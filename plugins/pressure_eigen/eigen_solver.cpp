@@ -62,16 +62,42 @@ std::string sci(double v) {
 namespace {
 struct Work {
   Eigen::VectorXd r, z, p, Ap;
+  Eigen::VectorXd b, x;  // right-hand side and solution in the renumbered order (modified_ic0 with blocks > 1)
 };
 
 /// The matrix with its explicit zeros dropped (the framework's pattern holds every Verlet pair, including the skin
 /// pairs outside the kernel support, and identity rows written in full: ~30% of the entries of a collapse are zeros).
 /// Diagonal always kept. Row-major CSR with sorted columns, as A.
+///
+/// With `blocks` > 1 the rows are renumbered for a parallel factorisation (a one-level nested-dissection order):
+/// A's rows are cut into `blocks` contiguous ranges (the framework numbers particles in cell order, so a range is a
+/// compact part of the domain); a row coupled to a row of an earlier range is a separator row. The interiors of the
+/// ranges are numbered first, range by range, then the separator rows, each in A's order. Interiors of different
+/// ranges are then uncoupled (a row coupled to a later range makes that later row a separator row), so their rows
+/// factorise and solve independently; only the separator, about one cell layer per cut, is serial. This is an exact
+/// reordering, not block Jacobi: no coupling is dropped (block Jacobi with the cuts dropped was measured at 35
+/// instead of 22 CG iterations on the dam break at 10k rows; MIC(0) loses its advantage over IC(0) across the cuts).
+/// perm[new] = old row.
 struct Pruned {
   std::vector<int> row_ptr, col, diag;  // diag: position of the diagonal in each row
   std::vector<double> val;
+  int blocks = 1;
+  std::vector<int> perm, iperm;  // empty when blocks == 1
+  std::vector<int> group;        // rows of group g: [group[g], group[g + 1]); groups 0..blocks-1 interiors, last separator
+  std::vector<std::uint8_t> sep;
+  std::vector<int> tail;         // separator entries of the current row, appended after its interior entries
+
+  bool permuted() const { return !perm.empty(); }
+
   void build(const SparseSystem& A) {
     const std::size_t n = A.n;
+    if (blocks > 1 && n >= 2 * static_cast<std::size_t>(blocks)) {
+      build_permuted(A);
+      return;
+    }
+    perm.clear();
+    iperm.clear();
+    group.assign({0, static_cast<int>(n)});
     row_ptr.resize(n + 1);
     col.resize(A.val.size());
     val.resize(A.val.size());
@@ -92,6 +118,74 @@ struct Pruned {
     col.resize(static_cast<std::size_t>(k));
     val.resize(static_cast<std::size_t>(k));
   }
+
+  void build_permuted(const SparseSystem& A) {
+    const int n = static_cast<int>(A.n);
+    const int nb = blocks;
+    std::vector<int> start(static_cast<std::size_t>(nb) + 1);
+    for (int b = 0; b <= nb; ++b) start[b] = static_cast<int>(static_cast<long long>(n) * b / nb);
+    sep.assign(static_cast<std::size_t>(n), 0);
+    for (int b = 1; b < nb; ++b)
+      for (int i = start[b]; i < start[b + 1]; ++i)
+        for (int q = A.row_ptr[i]; q < A.row_ptr[i + 1] && A.col[q] < start[b]; ++q)  // columns sorted
+          if (A.val[q] != 0.0) { sep[i] = 1; break; }
+    perm.resize(static_cast<std::size_t>(n));
+    iperm.resize(static_cast<std::size_t>(n));
+    group.resize(static_cast<std::size_t>(nb) + 2);
+    int r = 0;
+    for (int b = 0; b < nb; ++b) {
+      group[b] = r;
+      for (int i = start[b]; i < start[b + 1]; ++i)
+        if (!sep[i]) perm[r] = i, iperm[i] = r++;
+    }
+    group[nb] = r;
+    for (int i = 0; i < n; ++i)
+      if (sep[i]) perm[r] = i, iperm[i] = r++;
+    group[nb + 1] = n;
+    // rows in the new order; in an old row the interior columns come in increasing new number already (ranges are
+    // contiguous and numbered in order), the separator columns too, and every separator number is larger
+    row_ptr.resize(static_cast<std::size_t>(n) + 1);
+    col.resize(A.val.size());
+    val.resize(A.val.size());
+    diag.resize(static_cast<std::size_t>(n));
+    int k = 0;
+    for (int rr = 0; rr < n; ++rr) {
+      const int i = perm[rr];
+      row_ptr[rr] = k;
+      diag[rr] = -1;
+      tail.clear();
+      for (int q = A.row_ptr[i]; q < A.row_ptr[i + 1]; ++q) {
+        const int j = A.col[q];
+        if (A.val[q] == 0.0 && j != i) continue;
+        if (sep[j]) { tail.push_back(q); continue; }
+        col[k] = iperm[j];
+        val[k++] = A.val[q];
+      }
+      for (const int q : tail) {
+        if (A.col[q] == i) diag[rr] = k;
+        col[k] = iperm[A.col[q]];
+        val[k++] = A.val[q];
+      }
+      if (!sep[i])  // an interior row's diagonal is among its interior entries
+        for (int q = row_ptr[rr]; q < k; ++q)
+          if (col[q] == rr) { diag[rr] = q; break; }
+    }
+    row_ptr[n] = k;
+    col.resize(static_cast<std::size_t>(k));
+    val.resize(static_cast<std::size_t>(k));
+  }
+
+  /// out = A v (in this matrix's numbering), rows shared between threads when blocks > 1.
+  void multiply(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+    const int n = static_cast<int>(diag.size());
+    out.resize(n);
+#pragma omp parallel for num_threads(std::max(1, std::min(blocks, omp_get_max_threads()))) schedule(static)
+    for (int i = 0; i < n; ++i) {
+      double s = 0.0;
+      for (int q = row_ptr[i]; q < row_ptr[i + 1]; ++q) s += val[q] * v[col[q]];
+      out[i] = s;
+    }
+  }
 };
 
 /// Modified incomplete Cholesky without fill, MIC(0) (Gustafsson 1978), computed as the incomplete LU of the
@@ -100,19 +194,39 @@ struct Pruned {
 /// relaxation omega, to the diagonal of its row (omega = 1: row sums of M equal those of A, Gustafsson's MIC;
 /// omega = 0: plain IC(0)). A pivot that is not positive (possible for omega near 1 or an indefinite matrix)
 /// is reported as a failed factorisation; the caller retries with omega = 0.
+/// On a renumbered matrix (Pruned with blocks > 1) the interiors factorise and solve one per OpenMP thread and
+/// the separator after them (before them in the backward solve).
 struct Mic0 {
-  std::vector<int> row_ptr, col, diag;
+  std::vector<int> row_ptr, col, diag, group;
   std::vector<double> lu, inv_diag;
-  std::vector<int> mark;
+  std::vector<std::vector<int>> marks;  // one per interior group: the separator columns are shared between groups
+
+  int interiors() const { return static_cast<int>(group.size()) - 2; }
+  int threads() const { return std::max(1, std::min(interiors(), omp_get_max_threads())); }
+
   bool factorize(const Pruned& A, double omega) {
     row_ptr = A.row_ptr;
     col = A.col;
     diag = A.diag;
     lu = A.val;
+    group = A.group;
+    if (group.size() < 2) group = {0, static_cast<int>(diag.size())};
+    if (group.size() == 2) group.insert(group.begin() + 1, group.back());  // one interior, empty separator
     const int n = static_cast<int>(diag.size());
     inv_diag.resize(static_cast<std::size_t>(n));
-    mark.assign(static_cast<std::size_t>(n), -1);
-    for (int i = 0; i < n; ++i) {
+    const int ng = interiors();
+    marks.resize(static_cast<std::size_t>(ng));
+    for (auto& m : marks) m.assign(static_cast<std::size_t>(n), -1);
+    int failed = 0;
+#pragma omp parallel for num_threads(threads()) schedule(static, 1) reduction(+ : failed) if (ng > 1)
+    for (int g = 0; g < ng; ++g)
+      if (!factorize_rows(group[g], group[g + 1], omega, A.val, marks[g])) ++failed;
+    if (failed) return false;
+    return factorize_rows(group[ng], group[ng + 1], omega, A.val, marks[0]);
+  }
+
+  bool factorize_rows(int lo, int hi, double omega, const std::vector<double>& a, std::vector<int>& mark) {
+    for (int i = lo; i < hi; ++i) {
       if (diag[i] < 0) return false;
       for (int q = row_ptr[i]; q < row_ptr[i + 1]; ++q) mark[col[q]] = q;
       double dropped = 0.0;
@@ -129,25 +243,38 @@ struct Mic0 {
       lu[diag[i]] -= omega * dropped;
       for (int q = row_ptr[i]; q < row_ptr[i + 1]; ++q) mark[col[q]] = -1;
       const double pivot = lu[diag[i]];
-      if (!(pivot > 1e-14 * std::abs(A.val[diag[i]])) || !std::isfinite(pivot)) return false;
+      if (!(pivot > 1e-14 * std::abs(a[diag[i]])) || !std::isfinite(pivot)) return false;
       inv_diag[i] = 1.0 / pivot;
     }
     return true;
   }
-  /// z = (L U)^-1 r: forward with the unit lower L, backward with U.
-  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
-    const int n = static_cast<int>(diag.size());
-    z.resize(n);
-    for (int i = 0; i < n; ++i) {
+
+  void forward(int lo, int hi, const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+    for (int i = lo; i < hi; ++i) {
       double s = r[i];
       for (int q = row_ptr[i]; q < diag[i]; ++q) s -= lu[q] * z[col[q]];
       z[i] = s;
     }
-    for (int i = n - 1; i >= 0; --i) {
+  }
+  void backward(int lo, int hi, Eigen::VectorXd& z) const {
+    for (int i = hi - 1; i >= lo; --i) {
       double s = z[i];
       for (int q = diag[i] + 1; q < row_ptr[i + 1]; ++q) s -= lu[q] * z[col[q]];
       z[i] = s * inv_diag[i];
     }
+  }
+
+  /// z = (L U)^-1 r: forward with the unit lower L, backward with U.
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+    const int n = static_cast<int>(diag.size());
+    z.resize(n);
+    const int ng = interiors();
+#pragma omp parallel for num_threads(threads()) schedule(static, 1) if (ng > 1)
+    for (int g = 0; g < ng; ++g) forward(group[g], group[g + 1], r, z);
+    forward(group[ng], group[ng + 1], r, z);
+    backward(group[ng], group[ng + 1], z);
+#pragma omp parallel for num_threads(threads()) schedule(static, 1) if (ng > 1)
+    for (int g = 0; g < ng; ++g) backward(group[g], group[g + 1], z);
   }
 };
 
@@ -240,6 +367,15 @@ void EigenSolver::declare(ParamDecl& decl) {
                "CG iterations after which the solve is reported as not converged");
   decl.integer("threads", 1, Range::closed(0, 1024),
                "OpenMP threads of the CG matrix-vector product during the solve (0: keep Eigen's setting)");
+  decl.integer("blocks", 1, Range::closed(0, 4096),
+               "modified_ic0: the rows are cut into this many contiguous ranges (compact parts of the cell-sorted "
+               "particles) and renumbered interiors first, the rows coupled across a cut last, so that the "
+               "interiors factorise and solve one per OpenMP thread (an exact reordering of MIC(0), no coupling "
+               "dropped; refactor_interval is ignored with it). 1 (default): natural order, serial, the results "
+               "of every documented run; 2 on two threads: 19% more particle-steps/s on the 8k dam break "
+               "(docs/benchmarks.md). A fixed number gives the same bits on any thread count; 0: one block per "
+               "OpenMP thread when the solver is made, so results then change (within the solver tolerance per "
+               "step) with OMP_NUM_THREADS");
   decl.real("relaxation", 0.95, "-", Range::closed(0.0, 1.0),
             "modified_ic0: share omega of the dropped fill added to the diagonal (0: IC(0), 1: Gustafsson's "
             "row-sum preserving MIC); a non-positive pivot falls back to omega = 0 for that factorisation");
@@ -274,6 +410,13 @@ EigenSolver::EigenSolver(const Params& params) : impl_(std::make_unique<Impl>())
   const long long threads = params.integer("threads");
   if (threads < 0) params.fail("threads", "must be 0 or positive, got " + std::to_string(threads));
   m.threads = static_cast<int>(threads);
+  long long blocks = params.integer("blocks");
+  if (blocks < 0) params.fail("blocks", "must be 0 (one per thread) or positive, got " + std::to_string(blocks));
+  if (blocks == 0) blocks = m.preconditioner == "modified_ic0" ? std::max(1, omp_get_max_threads()) : 1;
+  if (blocks > 1 && m.preconditioner != "modified_ic0")
+    params.fail("blocks", "only modified_ic0 is renumbered in blocks; got blocks = " + std::to_string(blocks) +
+                              " with preconditioner " + m.preconditioner);
+  m.pruned.blocks = static_cast<int>(blocks);
   m.relaxation = params.real("relaxation");
   if (!(m.relaxation >= 0.0 && m.relaxation <= 1.0))
     params.fail("relaxation", "must be in [0, 1], got " + sci(m.relaxation));
@@ -325,7 +468,7 @@ bool EigenSolver::Impl::prepare(const SparseSystem& A, bool& fresh, std::string&
   // preconditioner: kept while it serves, refactorised after refactor_interval solves or when CG slows down.
   const bool same_rows = analysed && A.n == n && A.ordering_id != 0 && A.ordering_id == ordering_id;
   const bool slowed = base_iterations >= 0 && last_iterations > (1.0 + refactor_growth) * base_iterations + 2.0;
-  const bool lag = !std::holds_alternative<Diagonal>(precond) && same_rows && !slowed &&
+  const bool lag = !std::holds_alternative<Diagonal>(precond) && pruned.blocks == 1 && same_rows && !slowed &&
                    solves_since_factor < refactor_interval && (!new_pattern || refactor_interval > 1);
   if (mic() && !same_values) pruned.build(A);  // the products always use the current matrix
   fresh = false;
@@ -351,11 +494,22 @@ void EigenSolver::Impl::run(const SparseSystem& A, std::span<const Real> b, std:
   const Eigen::Map<const Eigen::VectorXd> rhs(b.data(), nn);
   Eigen::Map<Eigen::VectorXd> sol(x.data(), nn);
   if (mic()) {
+    const Mic0& f = std::get<Mic0>(precond);
+    const auto apply = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { f.apply(r, z); };
+    if (pruned.permuted()) {  // CG in the renumbered order
+      w.b.resize(nn);
+      w.x.resize(nn);
+      for (Eigen::Index r = 0; r < nn; ++r) w.b[r] = rhs[pruned.perm[r]], w.x[r] = sol[pruned.perm[r]];
+      const Eigen::Map<const Eigen::VectorXd> pb(w.b.data(), nn);
+      Eigen::Map<Eigen::VectorXd> px(w.x.data(), nn);
+      const auto mult = [&](const auto& v, Eigen::VectorXd& out) { pruned.multiply(v, out); };
+      pcg(mult, pb, px, apply, tolerance, max_iterations, w, stats);
+      for (Eigen::Index r = 0; r < nn; ++r) sol[pruned.perm[r]] = w.x[r];
+      return;
+    }
     const RowMatrixView P(nn, nn, static_cast<Eigen::Index>(pruned.val.size()), pruned.row_ptr.data(),
                           pruned.col.data(), pruned.val.data());
     const auto mult = [&](const auto& v, Eigen::VectorXd& out) { out.noalias() = P * v; };
-    const Mic0& f = std::get<Mic0>(precond);
-    const auto apply = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { f.apply(r, z); };
     pcg(mult, rhs, sol, apply, tolerance, max_iterations, w, stats);
     return;
   }
@@ -402,8 +556,15 @@ std::vector<SolveStats> EigenSolver::solve_multiple(const SparseSystem& A, std::
   const int concurrent = std::min(k, omp_get_max_threads());
   {
     const EigenThreads threads(concurrent > 1 ? 1 : m.threads);
-#pragma omp parallel for num_threads(concurrent) schedule(static, 1) if (concurrent > 1)
-    for (int r = 0; r < k; ++r) m.run(A, b[r], x[r], m.work[static_cast<std::size_t>(r)], stats[r]);
+    // (not a parallel region with if(false) for one right-hand side: the preconditioner's own parallel regions would
+    // be nested in it, which libgomp serves with a fresh team every time: 0.56 against 0.24 ms per CG iteration at
+    // 10k rows with blocks = 2, measured)
+    if (concurrent > 1) {
+#pragma omp parallel for num_threads(concurrent) schedule(static, 1)
+      for (int r = 0; r < k; ++r) m.run(A, b[r], x[r], m.work[static_cast<std::size_t>(r)], stats[r]);
+    } else {
+      for (int r = 0; r < k; ++r) m.run(A, b[r], x[r], m.work[static_cast<std::size_t>(r)], stats[r]);
+    }
   }
   // a stale factor that did not get there: refactorise for the current matrix and continue from where CG stopped
   bool any_failed = false;

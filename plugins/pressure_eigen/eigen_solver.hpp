@@ -16,6 +16,14 @@
 ///                        28 PPE iterations, 0.48 against 0.68 ms per iteration (docs/benchmarks.md).
 ///   diagonal             Jacobi (`DiagonalPreconditioner`): no set-up, ~5x more iterations.
 ///
+/// Threads (`blocks`, modified_ic0): the rows are cut into `blocks` contiguous ranges (compact parts of the
+/// cell-sorted particles) and renumbered, interiors first and the rows coupled across a cut last, so that the
+/// interiors factorise and solve one per OpenMP thread and only the separator is serial (a one-level nested
+/// dissection; exact, no coupling dropped). Default 1 (natural order): a fixed number keeps results bit for bit
+/// independent of the thread count, which the project guarantees; 0 asks for one block per thread. Measured on the dam break at 8k particles on 2 threads
+/// (docs/benchmarks.md): 26.5 against 22.5 CG iterations, 0.25 against 0.41 ms per iteration. Cutting the couplings
+/// instead (block Jacobi) was measured at 35 iterations and not kept.
+///
 /// Cost model: A is used in place (no copy: the CSR arrays of a symmetric matrix are its CSC arrays). A new pattern
 /// (`pattern_id` changed) runs the symbolic analysis; every call refactorises the preconditioner for the new values
 /// unless `refactor_interval` > 1, which keeps a stale IC factor while the rows stand for the same particles
@@ -31,13 +39,17 @@
 /// whose triangular solves are serial.
 ///
 /// Input:  pressure_solver: {type: eigen, preconditioner: modified_ic0, tolerance: 1.0e-8, max_iterations: 2000,
-///                           threads: 1, relaxation: 0.95}
-/// Limits: single-threaded IC set-up and triangular solves; not converging within max_iterations (or a failed
+///                           threads: 1, relaxation: 0.95, blocks: 1}
+/// Limits: incomplete_cholesky set-up and triangular solves are serial (modified_ic0: all but the separator rows
+///         run in parallel with blocks > 1); the separator order costs MIC(0) iterations that grow with the number
+///         of blocks (small systems: 4 blocks reach IC(0)'s count); not converging within max_iterations (or a failed
 ///         factorisation) is reported in SolveStats (converged = false, message), never thrown.
 /// References: Hestenes & Stiefel, J. Res. Nat. Bur. Stand. 49 (1952) 409-436 (CG);
 ///             Lin & More, SIAM J. Sci. Comput. 21 (1999) 24-45 (incomplete Cholesky with limited memory);
 ///             Gustafsson, BIT 18 (1978) 142-156 (modified incomplete factorisation);
 ///             Saad, Iterative Methods for Sparse Linear Systems, 2nd ed., SIAM 2003, §10.3 (ILU(0), IKJ form);
+///             George, SIAM J. Numer. Anal. 10 (1973) 345-363 (nested dissection);
+///             Duff & Meurant, BIT 29 (1989) 635-657 (the effect of ordering on incomplete Cholesky CG);
 ///             Guennebaud, Jacob et al., Eigen 3.4, https://eigen.tuxfamily.org (IterativeLinearSolvers module).
 #include <memory>
 #include <span>

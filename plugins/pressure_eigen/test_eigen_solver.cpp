@@ -4,6 +4,8 @@
 #include "sph_test_system.hpp"
 #include "talus/plugin.hpp"
 
+#include <omp.h>
+
 extern "C" const talus::PluginInfo* talus_plugin_info();
 
 namespace talus::solver {
@@ -15,8 +17,12 @@ using ppe_test::relative_residual;
 
 class EigenSolverTest : public ::testing::TestWithParam<std::string> {
  protected:
+  // "modified_ic0_blocks3": MIC(0) in the renumbered three-block order
   Params params(std::vector<std::pair<std::string, Value>> overrides = {}) const {
-    overrides.emplace_back("preconditioner", GetParam());
+    const std::string name = GetParam();
+    const auto cut = name.find("_blocks");
+    overrides.emplace_back("preconditioner", name.substr(0, cut));
+    if (cut != std::string::npos) overrides.emplace_back("blocks", std::stoll(name.substr(cut + 7)));
     return make_params<EigenSolver>(overrides);
   }
 };
@@ -157,7 +163,58 @@ TEST_P(EigenSolverTest, SeveralRightHandSidesAreEachSolvedToTheTolerance) {
   EXPECT_LE(diff, 1e-6 * norm);
 }
 
-INSTANTIATE_TEST_SUITE_P(Preconditioners, EigenSolverTest, ::testing::Values("incomplete_cholesky", "modified_ic0", "diagonal"));
+INSTANTIATE_TEST_SUITE_P(Preconditioners, EigenSolverTest,
+                         ::testing::Values("incomplete_cholesky", "modified_ic0", "modified_ic0_blocks3", "diagonal"));
+
+TEST(EigenSolver, BlockOrderKeepsTheModifiedFactorsAdvantageOverIc0) {
+  // The block order renumbers the rows and drops nothing. Dropping the couplings across the cuts instead (block
+  // Jacobi) costs MIC(0) its low-frequency property (measured on the dam break: 35 iterations, those of IC(0),
+  // against 22); the renumbered factor must stay clearly below plain IC(0) in natural order.
+  const SparseSystem A = ppe_test::sph_pressure_system({.ny = 48});
+  const std::vector<double> b = ppe_test::random_rhs(A);
+  const auto iterations = [&](double omega, long long blocks) {
+    std::vector<double> x(A.n, 0.0);
+    EigenSolver solver(make_params<EigenSolver>(
+        {{"preconditioner", std::string("modified_ic0")}, {"relaxation", omega}, {"blocks", blocks}}));
+    const SolveStats s = solver.solve(A, b, x);
+    EXPECT_TRUE(s.converged) << s.message;
+    EXPECT_LE(relative_residual(A, b, x), 1e-8);
+    return s.iterations;
+  };
+  const int ic0 = iterations(0.0, 1), mic = iterations(0.95, 1);
+  // (on this 48-row lattice: IC(0) 44, MIC(0) 27, two blocks 37, three 40, four 44 -- the separators are a large
+  // share of so small a system, and orderings away from the natural one cost IC-type factors iterations; Duff &
+  // Meurant, BIT 29 (1989) 635-657)
+  for (long long blocks : {2LL, 3LL}) {
+    const int its = iterations(0.95, blocks);
+    EXPECT_LT(its, ic0) << blocks << " blocks: " << its << " iterations; IC(0) " << ic0 << ", MIC(0) " << mic;
+  }
+}
+
+TEST(EigenSolver, BlockOrderGivesTheSameBitsOnAnyNumberOfThreads) {
+  // blocks fixes the preconditioner; the threads only share its independent parts out
+  const SparseSystem A = ppe_test::sph_pressure_system({.ny = 32, .jitter = 0.05});
+  const std::vector<double> b = ppe_test::random_rhs(A);
+  const int saved = omp_get_max_threads();
+  std::vector<double> x[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    x[t].assign(A.n, 0.0);
+    EigenSolver solver(make_params<EigenSolver>({{"blocks", 2LL}}));
+    ASSERT_TRUE(solver.solve(A, b, x[t]).converged);
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(x[0], x[1]);
+}
+
+TEST(EigenSolver, BlocksNeedTheModifiedFactor) {
+  try {
+    EigenSolver solver(make_params<EigenSolver>({{"preconditioner", std::string("diagonal")}, {"blocks", 2LL}}));
+    FAIL() << "no error for blocks with the diagonal preconditioner";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("blocks"), std::string::npos) << e.what();
+  }
+}
 
 TEST(EigenSolver, DefaultsAreModifiedIc0At1e8) {
   ParamDecl decl;

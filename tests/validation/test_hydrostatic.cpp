@@ -79,3 +79,17 @@ TEST(Hydrostatic, StaysAtRestWithTheBelosSolver) {
   if (!talus::validation::has_plugin("belos")) GTEST_SKIP() << "built without Trilinos (TALUS_WITH_TRILINOS=OFF)";
   expect_stays_at_rest({"pressure_solver.type=belos"}, "hydrostatic_rest_belos");
 }
+
+TEST(Hydrostatic, SettlesWithTheBlockOrderedFactor) {
+  // the renumbered two-block MIC(0) of the eigen solver (the default with two OpenMP threads; CI runs one thread, so
+  // the block order is asked for here): the settling column must reach the same hydrostatic state
+  const auto r = run_example(kScene, {"scene.initial_pressure=zero", "scene.end_time=2.0", "pressure_solver.blocks=2"},
+                             "hydrostatic_settle_blocks");
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
+  ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
+  EXPECT_LT(r.result("base_pressure_error"), 0.02);
+  EXPECT_LT(r.result("profile_error"), std::sqrt(3.0) * kHalfCell + 0.005);
+  EXPECT_LT(r.result("max_speed_normalised"), 1e-3);
+  expect_conserved(r);
+  talus::validation::remove_run(r);
+}
