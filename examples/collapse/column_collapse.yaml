@@ -10,7 +10,7 @@ scene:
   release: unidirectional
   bed: {angle: 0}
   resolution: 64
-  density: 1600
+  density: 1600   # bulk density [kg/m3]: sand at solid fraction 0.6, grains 2600 (the paper gives none; docs/validation.md, bulk density)
   rest: {kinetic_energy_fraction: 1.0e-4, duration: 0.1}
   end_time: 3.0
 # mu(I) with its defaults, which are the paper's single parameter set: friction_angle_static 31, friction_angle_limit 41,

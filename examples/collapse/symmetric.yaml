@@ -15,7 +15,7 @@ scene:
   symmetric_domain: half
   bed: {angle: 0}
   resolution: 24
-  density: 1600
+  density: 1600   # bulk density [kg/m3]: sand at solid fraction 0.6, grains 2600 (the paper gives none; docs/validation.md, bulk density)
   rest: {kinetic_energy_fraction: 1.0e-4, duration: 0.1}
   end_time: 3.0
 rheology: {type: mohr_coulomb}   # friction_angle 31 by default
