@@ -47,9 +47,10 @@ static void expect_stays_at_rest(std::vector<std::string> sets, const std::strin
 
 TEST(Hydrostatic, StaysAtRestFromTheHydrostaticState) { expect_stays_at_rest({}, "hydrostatic_rest"); }
 
-TEST(Hydrostatic, SettlesFromZeroPressure) {
-  // the pressure field is built by the projection alone; the column must come to rest at the hydrostatic state
-  const auto r = run_example(kScene, {"scene.initial_pressure=zero", "scene.end_time=2.0"}, "hydrostatic_settle");
+// The pressure field is built by the projection alone; the column must come to rest at the hydrostatic state.
+static void expect_settles(std::vector<std::string> sets, const std::string& name) {
+  sets.insert(sets.begin(), {"scene.initial_pressure=zero", "scene.end_time=2.0"});
+  const auto r = run_example(kScene, sets, name);
   ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
   ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
   EXPECT_LT(r.result("base_pressure_error"), 0.02);
@@ -58,6 +59,8 @@ TEST(Hydrostatic, SettlesFromZeroPressure) {
   expect_conserved(r);
   talus::validation::remove_run(r);
 }
+
+TEST(Hydrostatic, SettlesFromZeroPressure) { expect_settles({}, "hydrostatic_settle"); }
 
 TEST(Hydrostatic, DisorderedStartStaysBoundedAndInside) {
   // 5% of dx random displacement: grid-scale surface waves that inviscid water does not damp within the run, so the
@@ -81,15 +84,7 @@ TEST(Hydrostatic, StaysAtRestWithTheBelosSolver) {
 }
 
 TEST(Hydrostatic, SettlesWithTheBlockOrderedFactor) {
-  // the renumbered two-block MIC(0) of the eigen solver (the default with two OpenMP threads; CI runs one thread, so
-  // the block order is asked for here): the settling column must reach the same hydrostatic state
-  const auto r = run_example(kScene, {"scene.initial_pressure=zero", "scene.end_time=2.0", "pressure_solver.blocks=2"},
-                             "hydrostatic_settle_blocks");
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
-  ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
-  EXPECT_LT(r.result("base_pressure_error"), 0.02);
-  EXPECT_LT(r.result("profile_error"), std::sqrt(3.0) * kHalfCell + 0.005);
-  EXPECT_LT(r.result("max_speed_normalised"), 1e-3);
-  expect_conserved(r);
-  talus::validation::remove_run(r);
+  // the renumbered two-block MIC(0) of the eigen solver (pressure_solver.blocks; CI runs one thread, and the block
+  // order does not depend on the thread count): the settling column must reach the same hydrostatic state
+  expect_settles({"pressure_solver.blocks=2"}, "hydrostatic_settle_blocks");
 }
