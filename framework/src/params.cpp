@@ -169,9 +169,16 @@ std::string to_yaml(const Value& v) {
 static std::string range_text(const ParamSpec& s) {
   const bool lo = std::isfinite(s.min), hi = std::isfinite(s.max);
   if (!lo && !hi) return "";
+  // integer keys show integer bounds ([1, 10], not [1.0, 10.0])
+  const auto bound = [&](double v) {
+    if (s.type != ParamType::integer) return fmt_real(v);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return std::string(buf);
+  };
   std::ostringstream o;
-  o << (lo ? (s.min_open ? "(" : "[") : "(") << (lo ? fmt_real(s.min) : "-inf") << ", "
-    << (hi ? fmt_real(s.max) : "inf") << (hi ? (s.max_open ? ")" : "]") : ")");
+  o << (lo ? (s.min_open ? "(" : "[") : "(") << (lo ? bound(s.min) : "-inf") << ", "
+    << (hi ? bound(s.max) : "inf") << (hi ? (s.max_open ? ")" : "]") : ")");
   return o.str();
 }
 

@@ -94,7 +94,7 @@ TEST(Cli, BadInputNamesKeyAndWritesNothing) {
 
   Result range = run("run " + write_scene(d, kTiny).string() + " --set boundary.layers=0 --output " + (d / "out").string());
   EXPECT_NE(range.status, 0);
-  EXPECT_NE(range.out.find("allowed [1.0, 10.0]"), std::string::npos) << range.out;
+  EXPECT_NE(range.out.find("allowed [1, 10]"), std::string::npos) << range.out;
   fs::remove_all(d);
 }
 
