@@ -129,6 +129,17 @@ struct Pruned {
       for (int i = start[b]; i < start[b + 1]; ++i)
         for (int q = A.row_ptr[i]; q < A.row_ptr[i + 1] && A.col[q] < start[b]; ++q)  // columns sorted
           if (A.val[q] != 0.0) { sep[i] = 1; break; }
+    // for a symmetric nonzero pattern the rule above leaves no interior row coupled to another range's interior;
+    // should a value be an exact zero on one side only, the row that sees the coupling becomes a separator row too,
+    // so that the ranges stay independent (no thread reads what another one writes)
+    std::vector<int> range_of(static_cast<std::size_t>(n));
+    for (int b = 0; b < nb; ++b)
+      for (int i = start[b]; i < start[b + 1]; ++i) range_of[i] = b;
+    for (int i = 0; i < n; ++i) {
+      if (sep[i]) continue;
+      for (int q = A.row_ptr[i]; q < A.row_ptr[i + 1]; ++q)
+        if (A.val[q] != 0.0 && !sep[A.col[q]] && range_of[A.col[q]] != range_of[i]) { sep[i] = 1; break; }
+    }
     perm.resize(static_cast<std::size_t>(n));
     iperm.resize(static_cast<std::size_t>(n));
     group.resize(static_cast<std::size_t>(nb) + 2);
