@@ -60,6 +60,9 @@ std::string sci(double v) {
 }  // namespace
 
 namespace {
+/// Threads for `parts` independent parts: one each, at most the OpenMP limit.
+int team(int parts) { return std::max(1, std::min(parts, omp_get_max_threads())); }
+
 struct Work {
   Eigen::VectorXd r, z, p, Ap;
   Eigen::VectorXd b, x;  // right-hand side and solution in the renumbered order (modified_ic0 with blocks > 1)
@@ -83,8 +86,9 @@ struct Pruned {
   std::vector<double> val;
   int blocks = 1;
   std::vector<int> perm, iperm;  // empty when blocks == 1
-  std::vector<int> group;        // rows of group g: [group[g], group[g + 1]); groups 0..blocks-1 interiors, last separator
+  std::vector<int> group;        // rows of group g: [group[g], group[g + 1]); the interiors, then the separator
   std::vector<std::uint8_t> sep;
+  std::vector<int> range_start;  // range b of A's rows: [range_start[b], range_start[b + 1])
   std::vector<int> tail;         // separator entries of the current row, appended after its interior entries
 
   bool permuted() const { return !perm.empty(); }
@@ -97,7 +101,7 @@ struct Pruned {
     }
     perm.clear();
     iperm.clear();
-    group.assign({0, static_cast<int>(n)});
+    group.assign({0, static_cast<int>(n), static_cast<int>(n)});  // one interior, an empty separator
     row_ptr.resize(n + 1);
     col.resize(A.val.size());
     val.resize(A.val.size());
@@ -122,7 +126,8 @@ struct Pruned {
   void build_permuted(const SparseSystem& A) {
     const int n = static_cast<int>(A.n);
     const int nb = blocks;
-    std::vector<int> start(static_cast<std::size_t>(nb) + 1);
+    std::vector<int>& start = range_start;
+    start.resize(static_cast<std::size_t>(nb) + 1);
     for (int b = 0; b <= nb; ++b) start[b] = static_cast<int>(static_cast<long long>(n) * b / nb);
     sep.assign(static_cast<std::size_t>(n), 0);
     for (int b = 1; b < nb; ++b)
@@ -132,13 +137,13 @@ struct Pruned {
     // for a symmetric nonzero pattern the rule above leaves no interior row coupled to another range's interior;
     // should a value be an exact zero on one side only, the row that sees the coupling becomes a separator row too,
     // so that the ranges stay independent (no thread reads what another one writes)
-    std::vector<int> range_of(static_cast<std::size_t>(n));
-    for (int b = 0; b < nb; ++b)
-      for (int i = start[b]; i < start[b + 1]; ++i) range_of[i] = b;
+    const auto range_of = [&](int i) {
+      return static_cast<int>(std::upper_bound(start.begin(), start.end(), i) - start.begin()) - 1;
+    };
     for (int i = 0; i < n; ++i) {
       if (sep[i]) continue;
       for (int q = A.row_ptr[i]; q < A.row_ptr[i + 1]; ++q)
-        if (A.val[q] != 0.0 && !sep[A.col[q]] && range_of[A.col[q]] != range_of[i]) { sep[i] = 1; break; }
+        if (A.val[q] != 0.0 && !sep[A.col[q]] && range_of(A.col[q]) != range_of(i)) { sep[i] = 1; break; }
     }
     perm.resize(static_cast<std::size_t>(n));
     iperm.resize(static_cast<std::size_t>(n));
@@ -190,7 +195,7 @@ struct Pruned {
   void multiply(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
     const int n = static_cast<int>(diag.size());
     out.resize(n);
-#pragma omp parallel for num_threads(std::max(1, std::min(blocks, omp_get_max_threads()))) schedule(static)
+#pragma omp parallel for num_threads(team(blocks)) schedule(static)
     for (int i = 0; i < n; ++i) {
       double s = 0.0;
       for (int q = row_ptr[i]; q < row_ptr[i + 1]; ++q) s += val[q] * v[col[q]];
@@ -213,7 +218,7 @@ struct Mic0 {
   std::vector<std::vector<int>> marks;  // one per interior group: the separator columns are shared between groups
 
   int interiors() const { return static_cast<int>(group.size()) - 2; }
-  int threads() const { return std::max(1, std::min(interiors(), omp_get_max_threads())); }
+  int threads() const { return team(interiors()); }
 
   bool factorize(const Pruned& A, double omega) {
     row_ptr = A.row_ptr;
@@ -221,8 +226,6 @@ struct Mic0 {
     diag = A.diag;
     lu = A.val;
     group = A.group;
-    if (group.size() < 2) group = {0, static_cast<int>(diag.size())};
-    if (group.size() == 2) group.insert(group.begin() + 1, group.back());  // one interior, empty separator
     const int n = static_cast<int>(diag.size());
     inv_diag.resize(static_cast<std::size_t>(n));
     const int ng = interiors();
@@ -570,11 +573,12 @@ std::vector<SolveStats> EigenSolver::solve_multiple(const SparseSystem& A, std::
     // (not a parallel region with if(false) for one right-hand side: the preconditioner's own parallel regions would
     // be nested in it, which libgomp serves with a fresh team every time: 0.56 against 0.24 ms per CG iteration at
     // 10k rows with blocks = 2, measured)
+    const auto solve_one = [&](int r) { m.run(A, b[r], x[r], m.work[static_cast<std::size_t>(r)], stats[r]); };
     if (concurrent > 1) {
 #pragma omp parallel for num_threads(concurrent) schedule(static, 1)
-      for (int r = 0; r < k; ++r) m.run(A, b[r], x[r], m.work[static_cast<std::size_t>(r)], stats[r]);
+      for (int r = 0; r < k; ++r) solve_one(r);
     } else {
-      for (int r = 0; r < k; ++r) m.run(A, b[r], x[r], m.work[static_cast<std::size_t>(r)], stats[r]);
+      for (int r = 0; r < k; ++r) solve_one(r);
     }
   }
   // a stale factor that did not get there: refactorise for the current matrix and continue from where CG stopped
