@@ -13,8 +13,8 @@ namespace talus::scenes {
 
 void InclinedLayer::declare(ParamDecl& d) {
   d.real("depth", 0.01, "m", Range::positive(), "layer depth h")
-      .real("angle", 25.0, "deg", Range::open(0.0, 90.0), "bed inclination theta")
-      .integer("resolution", 20, Range::closed(4, 10000), "particles over the depth")
+      .real("angle", 25.0, "deg", Range::closed_open(0.0, 90.0), "bed inclination theta (0: a horizontal bed, for the sliding-layer test)")
+      .integer("resolution", 20, Range::closed(2, 10000), "particles over the depth")
       .real("period", 2.0, "-", Range::closed(0.5, 1000.0), "periodic length along the slope / depth")
       .integer("bed_layers", 4, Range::closed(2, 10), "rows of bed particles (must cover the kernel support)")
       .real("density", 1600.0, "kg/m^3", Range::positive(), "bulk density")
@@ -28,8 +28,12 @@ void InclinedLayer::declare(ParamDecl& d) {
               "no-slip holds at y = 0; zero: the bed particles' own velocity 0, which puts the no-slip point inside "
               "the bed and halves the strain rate seen by the first rows")
       .real("initial_surface_velocity", 0.0, "m/s", Range::non_negative(),
-            "initial along-slope velocity U (1 - (1 - y/h)^(3/2)), the Bagnold shape with surface speed U; 0 = at "
-            "rest (to check that a given profile is a steady state of the discrete equations)");
+            "initial along-slope velocity with surface speed U, shape set by initial_profile; 0 = at rest (to check "
+            "that a given profile is a steady state of the discrete equations)")
+      .choice("initial_profile", "bagnold", {"bagnold", "plug"},
+              "shape of the initial velocity: bagnold: U (1 - (1 - y/h)^(3/2)); plug: U everywhere (a layer sliding "
+              "over the no-slip bed: with a rate-independent friction mu its mean velocity falls at (mu cos(theta) - "
+              "sin(theta)) g while the base shears, the sliding-block law)");
 }
 
 InclinedLayer::InclinedLayer(const Params& p)
@@ -42,7 +46,8 @@ InclinedLayer::InclinedLayer(const Params& p)
       resolution_(p.integer("resolution")),
       bed_layers_(p.integer("bed_layers")),
       mirrored_(p.string("bed_velocity") == "mirrored"),
-      u0_(p.real("initial_surface_velocity")) {}
+      u0_(p.real("initial_surface_velocity")),
+      plug_(p.string("initial_profile") == "plug") {}
 
 void InclinedLayer::build(State& s, std::vector<WallSegment>&) {
   s.dx = depth_ / static_cast<Real>(resolution_);
@@ -53,7 +58,8 @@ void InclinedLayer::build(State& s, std::vector<WallSegment>&) {
   geometry::fill_rectangle(s.particles, Vec(0, 0), Vec(L, depth_), s.dx, rho_);
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
     s.particles.p[i] = rho_ * g_ * std::cos(theta_) * std::max(0.0, depth_ - 0.5 * s.dx - s.particles.x[i][1]);
-    s.particles.v[i][0] = u0_ * (1.0 - std::pow(std::max(0.0, 1.0 - s.particles.x[i][1] / depth_), 1.5));
+    s.particles.v[i][0] =
+        plug_ ? u0_ : u0_ * (1.0 - std::pow(std::max(0.0, 1.0 - s.particles.x[i][1] / depth_), 1.5));
   }
   geometry::fill_rectangle(s.particles, Vec(0, -bed_layers_ * s.dx), Vec(L, 0), s.dx, rho_, Kind::wall);
   s.domain.lower = Vec(0, -(bed_layers_ + 2) * s.dx);

@@ -35,6 +35,7 @@ class InclinedLayer : public Scene {
   long resolution_, bed_layers_;
   bool mirrored_;
   Real u0_;
+  bool plug_ = false;
   std::vector<std::size_t> near_;
 };
 

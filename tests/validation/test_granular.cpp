@@ -145,3 +145,50 @@ TEST(InclinedLayer, SteadyMuIFlowMatchesTheBagnoldProfile) {
               bagnold((N - 0.5) * h / N));
   talus::validation::remove_run(r);
 }
+
+// The sliding-block law (examples/validation/sliding_layer.yaml): a plug of Mohr-Coulomb material, phi = 31 deg,
+// sliding over the collapses' rough bed with their numerical settings, 8 particles deep at the paper's spacing. While
+// the base shears, the basal stress is mu p_b = mu rho g cos(theta) h, so the mean velocity falls linearly at
+// a = g (mu cos(theta) - sin(theta)), independently of how the layer shears inside (the stress is at yield
+// everywhere in a decelerating plug). The friction coefficient the bed actually exerts, mu_b = (a/g + sin(theta)) /
+// cos(theta), from a straight-line fit of the mean velocity between 0.8 U and 0.2 U, must be within 8% of tan(phi):
+// 8% is the step between two of the paper's friction angles, tan(33 deg) / tan(31 deg) = 1.081, the resolution the
+// model comparison of Fig. 5 needs. (Measured: +2.9% on the horizontal bed, -0.7% at 10 deg; with cfl 0.1 and 0.05,
+// +5.0% and +6.0% horizontal; a layer 2 particles deep +44%: docs/granular.md, sliding-block law.) A missing basal
+// friction, a stiff viscous operator carrying the weight (35% low pressure, seen on the static layer) or a stress
+// normalised by |gamma_dot| without the 1/2 of the second invariant (would give -29%) each fail it.
+class SlidingBlock : public ::testing::TestWithParam<double> {};
+
+TEST_P(SlidingBlock, MeanVelocityFallsAtTheCoulombRate) {
+  const double theta = GetParam();
+  const auto r = run_example("examples/validation/sliding_layer.yaml",
+                             {"scene.angle=" + std::to_string(theta), "scene.end_time=" + std::string(theta > 0 ? "0.45" : "0.3"),
+                              "output.vtk=false"},
+                             "sliding_block_" + std::to_string(static_cast<int>(theta)));
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
+  ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
+  expect_conserved(r);
+  const auto& sc = r.summary["modules"]["scene"]["parameters"];
+  const double deg = M_PI / 180, th = theta * deg, g = sc["gravity"].get<double>(),
+               U = sc["initial_surface_velocity"].get<double>(),
+               mu = std::tan(r.summary["modules"]["rheology"]["parameters"]["friction_angle"].get<double>() * deg);
+  const auto& t = r.diagnostics.at("time");
+  const auto& u = r.diagnostics.at("mean_velocity");
+  double st = 0, su = 0, stt = 0, stu = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (u[k] < 0.8 * U && u[k] > 0.2 * U) st += t[k], su += u[k], stt += t[k] * t[k], stu += t[k] * u[k], ++n;
+  ASSERT_GE(n, 6) << "too few output rows inside 0.8 U > u > 0.2 U to fit a slope";
+  const double a = -(n * stu - st * su) / (n * stt - st * st);
+  const double mu_b = (a / g + std::sin(th)) / std::cos(th);
+  EXPECT_NEAR(mu_b / mu, 1.0, 0.08) << "basal friction coefficient " << mu_b << " against tan(phi) = " << mu;
+  // once stopped it stays stopped (a slope below the friction angle): no creep beyond a few mm/s
+  EXPECT_LT(r.result("max_speed"), 0.01 * U);
+  std::printf("[ info ] sliding block at %.0f deg: deceleration %.3f m/s^2 (Coulomb %.3f), basal friction %.4f against "
+              "tan(phi) %.4f (%+.1f%%)\n", theta, a, g * (mu * std::cos(th) - std::sin(th)), mu_b, mu,
+              100 * (mu_b / mu - 1));
+  talus::validation::remove_run(r);
+}
+
+INSTANTIATE_TEST_SUITE_P(Slopes, SlidingBlock, ::testing::Values(0.0, 10.0),
+                         [](const auto& p) { return p.param == 0.0 ? "Horizontal" : "TenDegrees"; });
