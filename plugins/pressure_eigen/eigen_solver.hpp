@@ -20,9 +20,9 @@
 /// cell-sorted particles) and renumbered, interiors first and the rows coupled across a cut last, so that the
 /// interiors factorise and solve one per OpenMP thread and only the separator is serial (a one-level nested
 /// dissection; exact, no coupling dropped). Default 1 (natural order): a fixed number keeps results bit for bit
-/// independent of the thread count, which the project guarantees; 0 asks for one block per thread. Measured on the dam break at 8k particles on 2 threads
-/// (docs/benchmarks.md): 26.5 against 22.5 CG iterations, 0.25 against 0.41 ms per iteration. Cutting the couplings
-/// instead (block Jacobi) was measured at 35 iterations and not kept.
+/// independent of the thread count, which the project guarantees; 0 asks for one block per thread. Measured on the
+/// dam break at 8k particles on 2 threads (docs/benchmarks.md): 26.5 against 22.5 CG iterations, 0.25 against
+/// 0.41 ms per iteration. Cutting the couplings instead (block Jacobi) was measured at 35 iterations and not kept.
 ///
 /// Cost model: A is used in place (no copy: the CSR arrays of a symmetric matrix are its CSC arrays). A new pattern
 /// (`pattern_id` changed) runs the symbolic analysis; every call refactorises the preconditioner for the new values

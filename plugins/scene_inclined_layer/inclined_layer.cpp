@@ -13,7 +13,8 @@ namespace talus::scenes {
 
 void InclinedLayer::declare(ParamDecl& d) {
   d.real("depth", 0.01, "m", Range::positive(), "layer depth h")
-      .real("angle", 25.0, "deg", Range::closed_open(0.0, 90.0), "bed inclination theta (0: a horizontal bed, for the sliding-layer test)")
+      .real("angle", 25.0, "deg", Range::closed_open(0.0, 90.0),
+            "bed inclination theta (0: a horizontal bed, for the sliding-block test)")
       .integer("resolution", 20, Range::closed(2, 10000), "particles over the depth")
       .real("period", 2.0, "-", Range::closed(0.5, 1000.0), "periodic length along the slope / depth")
       .integer("bed_layers", 4, Range::closed(2, 10), "rows of bed particles (must cover the kernel support)")

@@ -161,9 +161,9 @@ class SlidingBlock : public ::testing::TestWithParam<double> {};
 
 TEST_P(SlidingBlock, MeanVelocityFallsAtTheCoulombRate) {
   const double theta = GetParam();
+  const std::string end_time = theta > 0 ? "0.45" : "0.3";  // the slope's longer stop, U / (g (mu cos - sin))
   const auto r = run_example("examples/validation/sliding_layer.yaml",
-                             {"scene.angle=" + std::to_string(theta), "scene.end_time=" + std::string(theta > 0 ? "0.45" : "0.3"),
-                              "output.vtk=false"},
+                             {"scene.angle=" + std::to_string(theta), "scene.end_time=" + end_time, "output.vtk=false"},
                              "sliding_block_" + std::to_string(static_cast<int>(theta)));
   ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
   ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
