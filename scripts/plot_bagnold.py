@@ -13,10 +13,7 @@ import json
 import math
 import os
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from talus_pyplot import plt  # noqa: E402  (Debian's matplotlib, installed when missing)
 
 
 def load(d):

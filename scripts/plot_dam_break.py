@@ -15,10 +15,7 @@ import platform
 import sys
 import textwrap
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from talus_pyplot import plt  # noqa: E402  (Debian's matplotlib, installed when missing)
 
 from dam_break_data import KOSHIZUKA_OKA, MARTIN_MOYCE_1125, MARTIN_MOYCE_225, load_front  # noqa: E402
 

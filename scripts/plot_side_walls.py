@@ -21,10 +21,7 @@ import platform
 import subprocess
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from talus_pyplot import plt  # noqa: E402  (Debian's matplotlib, installed when missing)
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 RUNS = ROOT / "results" / "validation"
