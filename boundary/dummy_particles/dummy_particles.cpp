@@ -28,12 +28,13 @@ void DummyParticles::declare(ParamDecl& d) {
               "pair (exact Neumann flux; better on the hydrostatic column, changes granular runouts, see "
               "docs/verification.md); adami2012: hydrostatic extrapolation rho (g - a_w) . (x_w - x_f) (Adami, Hu & "
               "Adams 2012); ppe: dummy particles are unknowns of the pressure equation")
-      .choice("friction_pressure", "extrapolated", {"extrapolated", "wall_line"},
+      .choice("friction_pressure", "wall_line", {"wall_line", "extrapolated"},
               "no_slip walls: the pressure the rheology sees on a dummy particle, i.e. the one its friction on the "
-              "material is computed with: extrapolated: its own p_w, continued to its depth behind the wall line "
-              "(a layer 3 dx deep carries the overburden of that depth, which the material does not have); "
-              "wall_line: the same continuation evaluated on the wall line, the pressure the material has where "
-              "it touches the wall (neumann and adami2012; the PPE keeps p_w)")
+              "material is computed with: wall_line: the dummy's continuation evaluated on the wall line, the "
+              "pressure the material has where it touches the wall (neumann and adami2012; the PPE keeps p_w); "
+              "extrapolated: its own p_w, continued to its depth behind the wall line (a layer 3 dx deep carries "
+              "the overburden of that depth, which the material does not have: thin layers braked 21-44% too hard; "
+              "the default up to session 8)")
       .boolean("no_tension", false,
                "neumann, adami2012: clamp the dummy pressures at 0 (breaks the hydrostatic balance where a wall rises "
                "above the free surface, see docs/verification.md); neumann_pairwise: only the values written for output");

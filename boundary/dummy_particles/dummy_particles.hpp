@@ -31,11 +31,11 @@
 ///   the shear sums (particle field "free_slip" = 1, read by the framework), so the material slides along them without
 ///   friction, as it does on the mirror plane of a full symmetric run. Where their layers overlap another fixed wall
 ///   (the bed's corner under the centre line) that wall's particles stay: beyond the plane lies the mirror image.
-/// - Friction (no_slip): the rheology sees each dummy particle with its own p_w (`friction_pressure: extrapolated`,
-///   default) or with the continuation evaluated on the wall line, p_w - depth (sum_f W_wf G_f . n) / sum_f W_wf
-///   (`wall_line`, the particle field "shear_pressure", read by the framework for the rheology call only): the
-///   pressure where the material touches the wall, without the overburden of the dummy's depth behind it (thin
-///   layers were braked 21-44% too hard by it, docs/granular.md). The depth comes from the wall segment, or for
+/// - Friction (no_slip): the rheology sees each dummy particle with the continuation evaluated on the wall line,
+///   p_w - depth (sum_f W_wf G_f . n) / sum_f W_wf (`friction_pressure: wall_line`, default since session 9; the
+///   particle field "shear_pressure", read by the framework for the rheology call only): the pressure where the
+///   material touches the wall, without the overburden of the dummy's depth behind it; or with its own p_w
+///   (`extrapolated`, which braked thin layers 21-44% too hard, docs/granular.md). The depth comes from the wall segment, or for
 ///   boundary particles a scene made itself from the layer nearest the material, taken dx/2 behind the wall line.
 /// - Gates (WallSegment::gate) move with their velocity and are removed at their removal time (0 = at the start).
 /// References: Shao & Lo, Adv. Water Resour. 26 (2003) 787; Adami, Hu & Adams, J. Comput. Phys. 231 (2012) 7057.

@@ -121,7 +121,7 @@ TEST(DummyParticles, FreeSlipWallsByNameAreFreeSlipTheOthersStayNoSlip) {
 // friction_pressure: wall_line. A column at rest over the bed with p = rho g (H - y) and the predictor's v* = dt g:
 // the neumann continuation is exact for this linear field, so every dummy particle's own p_w is rho g (H - y_w)
 // (growing with its depth behind the wall line), and the pressure its friction is computed with, "shear_pressure",
-// is the pressure at the wall line, rho g H, in every layer. With the default (extrapolated) no such field exists.
+// is the pressure at the wall line, rho g H, in every layer. With `extrapolated` no such field exists.
 TEST(DummyParticles, WallLineFrictionPressureIsThePressureWhereTheMaterialTouchesTheWall) {
   for (const bool wall_line : {false, true}) {
     auto b = make(std::string("boundary: {type: dummy_particles, layers: 3, slip: no_slip, friction_pressure: ") +
