@@ -1,11 +1,15 @@
 // Symmetric collapse run as a half domain (column_collapse, release: symmetric, symmetric_domain: half): He & Liang
-// Fig. 4, a = 3, Mohr-Coulomb 31 deg, coarse (12 particles across the half-width d_i). The half run and the full-width
+// Fig. 4, a = 3, Mohr-Coulomb 31 deg, coarse (16 particles across the half-width d_i). The half run and the full-width
 // run at the same resolution are compared. Exact checks: mass and particle counts (the half run holds exactly one side
 // of the full run's lattice, and loses nothing), and no material particle ever reaches x < 0 (checked every step by
 // the scene, result min_material_x). Physics checks: the runout and the final height of the half run match the full
-// run's (its right side). Measured at 12 across: runout/d_i 4.157 (half) against 4.320 (full, right; left 4.183),
-// tolerance 0.303; h_inf/d_i 1.154 against 1.200, tolerance 0.167. A no-slip wall at the centre line instead (release:
-// unidirectional, same column) gives 3.512 and 1.651, and a particle centre 1.2 mm behind the wall: outside all three.
+// run's (its right side). Measured (session 9, wall-line bed friction): runout/d_i 4.922 (half) against 4.961 (full,
+// right; left 5.398), tolerance 0.562; h_inf/d_i 1.171 against 1.201, tolerance 0.125. At 20 and 24 across: 4.720
+// against 4.843 (left 4.906) and 5.148 against 5.061 (left 4.994). At 12 across (this test's resolution up to session
+// 8, with the extrapolated bed friction: 4.157 against 4.320) the half run's front ends in a one-particle tongue with
+// two lone particles ahead of it, 5.328 against 4.567 (left 4.763): a front one particle deep is not resolved, so the
+// comparison is made where the front is at least two deep. A no-slip wall at the centre line instead (release:
+// unidirectional, same column, 12 across) gives 3.512 and 1.651, and a particle centre 1.2 mm behind the wall.
 #include <cmath>
 #include <cstdio>
 
@@ -14,7 +18,7 @@
 using talus::validation::run_example;
 
 TEST(SymmetricCollapse, HalfDomainConservesMassStaysOnItsSideAndRunsOutAsTheFullWidth) {
-  const std::vector<std::string> common{"scene.resolution=12", "output.interval=0"};
+  const std::vector<std::string> common{"scene.resolution=16", "output.interval=0"};
   auto half_sets = common, full_sets = common;
   full_sets.push_back("scene.symmetric_domain=full");
   const auto half = run_example("examples/collapse/symmetric.yaml", half_sets, "symmetric_half");
@@ -28,14 +32,14 @@ TEST(SymmetricCollapse, HalfDomainConservesMassStaysOnItsSideAndRunsOutAsTheFull
   }
   EXPECT_EQ(half.result("half_domain"), 1.0);
   EXPECT_EQ(full.result("half_domain"), 0.0);
-  // lattice: 12 columns (one side) x round(3 * 12) rows of rho dx^2
+  // lattice: 16 columns (one side) x round(3 * 16) rows of rho dx^2
   const double dx = half.summary["discretisation"]["dx"].get<double>();
-  EXPECT_NEAR(dx, 0.05 / 12, 1e-15);
+  EXPECT_NEAR(dx, 0.05 / 16, 1e-15);
   EXPECT_EQ(full.summary["discretisation"]["dx"].get<double>(), dx);
-  EXPECT_EQ(half.summary["particles"]["material"].get<double>(), 12.0 * 36.0);
-  EXPECT_EQ(full.summary["particles"]["material"].get<double>(), 2.0 * 12.0 * 36.0);
+  EXPECT_EQ(half.summary["particles"]["material"].get<double>(), 16.0 * 48.0);
+  EXPECT_EQ(full.summary["particles"]["material"].get<double>(), 2.0 * 16.0 * 48.0);
   const double m_half = half.summary["mass"]["initial"].get<double>(), m_full = full.summary["mass"]["initial"].get<double>();
-  EXPECT_NEAR(m_half, 1600.0 * dx * dx * 12 * 36, 1e-12 * m_half);
+  EXPECT_NEAR(m_half, 1600.0 * dx * dx * 16 * 48, 1e-12 * m_half);
   EXPECT_NEAR(2.0 * m_half, m_full, 1e-12 * m_full);
   // the symmetry plane is impermeable: nothing crosses x = 0 at any step (a particle centre stays at least a fraction
   // of dx inside; 0 is the plane itself)
