@@ -236,6 +236,10 @@ BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>())
     Ifpack2::getValidParameters(all_ifpack2);
     m.ifpack2_params = rcp(new ParameterList("ifpack2"));
     merge_table(params.table("ifpack2"), &all_ifpack2, false, params, "ifpack2", *m.ifpack2_params);
+    // RILUK: Kokkos Kernels' spiluk unless the scene says otherwise. Same factors (the dam break's diagnostics are
+    // bit for bit those of "Serial"), a third of the set-up time (symbolic + numeric 80 -> 28 ms at 8k particles).
+    if (upper(prec) == "RILUK" && !m.ifpack2_params->isParameter("fact: type"))
+      m.ifpack2_params->set("fact: type", std::string("KSPILUK"));
     try {
       Ifpack2::Factory::create<RowMatrix>(prec, Teuchos::null)->setParameters(*m.ifpack2_params);
     } catch (const std::exception& e) {
