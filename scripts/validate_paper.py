@@ -435,22 +435,47 @@ def resolution(md):
 
 
 def regularisation(md):
+    """λ = 0.1 against 0.01 s⁻¹ at a = 2, repeated over four time-step numbers: one pair of runs is inside the
+    run-to-run scatter, so the target (< 3%) is judged on the change of the mean over the four."""
     n = max(8, int(round(64 * ARGS.scale)))
-    cases = [collapse(f"reg_a2_{lab}_{lam:g}", 1.999, 0.1663, 8192, dict(sets, **{"rheology.regularisation_rate": lam}), lab,
-                      extra={"scene.particles": 0, "scene.resolution": n})
-             for lab, sets in (("muI", MU_I), ("MC31", mohr_coulomb(31))) for lam in (0.1, 0.01)]
+    cfls = (0.3, 0.2, 0.25, 0.35)  # 0.3 is the default (time.cfl)
+    models = (("muI", MU_I), ("MC31", mohr_coulomb(31)))
+    grid = {}
+    cases = []
+    for lab, sets in models:
+        for lam in (0.1, 0.01):
+            for c in cfls:
+                extra = {"scene.particles": 0, "scene.resolution": n}
+                if c != 0.3:
+                    extra["time.cfl"] = c
+                name = f"reg_a2_{lab}_{lam:g}" + (f"_cfl{c:g}" if c != 0.3 else "")
+                grid[(lab, lam, c)] = len(cases)
+                cases.append(collapse(name, 1.999, 0.1663, 8192, dict(sets, **{"rheology.regularisation_rate": lam}),
+                                      lab, extra=extra))
     res = run_all(cases)
+    ro = lambda k: ((res[k] or {}).get("results", {}).get("runout_normalised") or float("nan"))
     md += ["## Regularisation: a = 1.999, λ = 0.1 s⁻¹ (default) against 0.01 s⁻¹ (10× stricter)", "",
-           f"{n} particles across d_i. Target: runout changes by less than 3%.", "",
-           "| model | λ [1/s] | Δd/d_i | change | particles | steps | simulated [s] | wall [s] | status |",
-           "|---|---|---|---|---|---|---|---|---|"]
-    for k in (0, 2):
-        base = (res[k] or {}).get("results", {}).get("runout_normalised") or float("nan")
-        for j in (k, k + 1):
-            c, s = cases[j], res[j]
-            v = (s or {}).get("results", {}).get("runout_normalised") or float("nan")
-            md.append(f"| {c.model} | {c.sets['rheology.regularisation_rate']} | {v:.3f} | {(v / base - 1) * 100:+.1f}% "
-                      + row_text(s))
+           f"{n} particles across d_i. Target: runout changes by less than 3%. Each pair is repeated with four "
+           "time-step numbers (`time.cfl` 0.2 / 0.25 / 0.3 (default) / 0.35), settings that should not matter: the "
+           "spread of the four is the run-to-run scatter, and the target is judged on the change of the mean.", "",
+           "| model | λ [1/s] | cfl | Δd/d_i | change from λ = 0.1 | particles | steps | simulated [s] | wall [s] | status |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for lab, _ in models:
+        for c in cfls:
+            base = ro(grid[(lab, 0.1, c)])
+            for lam in (0.1, 0.01):
+                k = grid[(lab, lam, c)]
+                md.append(f"| {lab} | {lam:g} | {c:g} | {ro(k):.3f} | {(ro(k) / base - 1) * 100:+.1f}% " + row_text(res[k]))
+    md += ["", "| model | λ = 0.1: mean (sd) | λ = 0.01: mean (sd) | change of the mean (± standard error) |",
+           "|---|---|---|---|"]
+    for lab, _ in models:
+        a = [ro(grid[(lab, 0.1, c)]) for c in cfls]
+        b = [ro(grid[(lab, 0.01, c)]) for c in cfls]
+        ma, mb = sum(a) / len(a), sum(b) / len(b)
+        sd = lambda v, m: math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1))
+        se = math.sqrt(sd(a, ma) ** 2 / len(a) + sd(b, mb) ** 2 / len(b)) / ma * 100
+        md.append(f"| {lab} | {ma:.3f} ({sd(a, ma):.3f}) | {mb:.3f} ({sd(b, mb):.3f}) | "
+                  f"{(mb / ma - 1) * 100:+.1f}% ± {se:.1f}% |")
     md.append("")
 
 
