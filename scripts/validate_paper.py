@@ -505,10 +505,18 @@ PARTS = {"fig5": fig5, "fig6": fig6, "fig4": fig4, "fig23": fig23, "table2": tab
 ALL = ",".join(PARTS)
 
 
+# The scale each figure of docs/validation.md is drawn at without a suffix: the slow-release figures at 0.8 (26
+# across), the others at 0.4. A run at another scale adds _scaleS, so it never replaces a figure the page shows
+# (Table 1 at 0.7 and 1 are documented as fig5_..._scale0.7.png and _scale1.png).
+DOC_SCALE = {"fig7_slow_release_profiles": 0.8, "fig8_sudden_vs_slow": 0.8}
+
+
 def figure(stem):
-    """File name of a figure in docs/: a tagged run (--tag T, other --set options) writes STEM_T.png beside the
-    page it writes, so that it never replaces the figures of docs/validation.md."""
-    return f"{stem}_{ARGS.tag}.png" if ARGS.tag else f"{stem}.png"
+    """File name of a figure in docs/: STEM.png at the page's scale for that figure, STEM_scaleS.png at another
+    scale, and a tagged run (--tag T, other --set options) adds _T, so that it never replaces the figures of
+    docs/validation.md."""
+    scale = "" if math.isclose(ARGS.scale, DOC_SCALE.get(stem, 0.4)) else f"_scale{ARGS.scale:g}"
+    return f"{stem}{scale}" + (f"_{ARGS.tag}" if ARGS.tag else "") + ".png"
 
 
 def commit():
@@ -538,7 +546,7 @@ def main():
                          "--set projection.source=mixed")
     ap.add_argument("--tag", default="",
                     help="suffix of the run folder, the written page and its figures (results/validation/scaleS_TAG/, "
-                         "docs/validation_PART_TAG.md, docs/figN_..._TAG.png), so runs with other --set options "
+                         "docs/validation_PART_scaleS_TAG.md, docs/figN_..._TAG.png), so runs with other --set options "
                          "neither reuse each other nor replace the figures of docs/validation.md")
     ARGS = ap.parse_args()
     for kv in ARGS.sets:
@@ -561,7 +569,8 @@ def main():
     for part in ARGS.only.split(","):
         PARTS[part](md)
     out = DOCS / ("validation.md" if ARGS.only == ALL and not ARGS.tag else
-                  f"validation_{ARGS.only.replace(',', '_')}" + (f"_{ARGS.tag}" if ARGS.tag else "") + ".md")
+                  f"validation_{ARGS.only.replace(',', '_')}_scale{ARGS.scale:g}" + (f"_{ARGS.tag}" if ARGS.tag else "")
+                  + ".md")
     out.write_text("\n".join(md) + "\n")
     print("wrote", out)
 
