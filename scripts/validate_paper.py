@@ -258,6 +258,7 @@ def fig23(md):
 D_SR = 0.048  # Table 2: half-width of the symmetric columns [m]
 TABLE2 = [("1 column", [3.0]), ("2 steps (2.375 + 0.625)", [2.375, 0.625]), ("2 steps (1.7188 + 1.2812)", [1.7188, 1.2812]),
           ("5 steps", [1.0] + [0.5] * 4), ("10 steps", [0.4688] + [0.2812] * 9)]
+TABLE2_KEYS = ["1", "2a", "2b", "5", "10"]  # --releases names of the rows above
 
 
 # Numerics of the slow-release study (Table 2, Fig. 8; the sudden collapses of Fig. 8 too, so that both sides of the
@@ -318,11 +319,10 @@ def table2(md):
     rows = list(enumerate(TABLE2))
     if ARGS.releases != "all":
         wanted = {x.strip() for x in ARGS.releases.split(",")}
-        keys = {str(len(sch)) + ("a" if i == 1 else "b" if i == 2 else ""): i for i, (_, sch) in rows}
-        unknown = wanted - set(keys)
+        unknown = wanted - set(TABLE2_KEYS)
         if unknown:
-            sys.exit(f"--releases: unknown {', '.join(sorted(unknown))}; valid: {', '.join(keys)}")
-        rows = [(i, r) for i, r in rows if any(keys[w] == i for w in wanted)]
+            sys.exit(f"--releases: unknown {', '.join(sorted(unknown))}; valid: {', '.join(TABLE2_KEYS)}")
+        rows = [(i, r) for i, r in rows if TABLE2_KEYS[i] in wanted]
     table = [r for _, r in rows]
     cases = [slow_case(f"t2_{i}", sch, res_n) for i, (_, sch) in rows]
     res = run_all(cases)

@@ -18,7 +18,8 @@
 using talus::validation::run_example;
 
 TEST(SymmetricCollapse, HalfDomainConservesMassStaysOnItsSideAndRunsOutAsTheFullWidth) {
-  const std::vector<std::string> common{"scene.resolution=16", "output.interval=0"};
+  constexpr int n = 16;  // particles across the half-width d_i
+  const std::vector<std::string> common{"scene.resolution=" + std::to_string(n), "output.interval=0"};
   auto half_sets = common, full_sets = common;
   full_sets.push_back("scene.symmetric_domain=full");
   const auto half = run_example("examples/collapse/symmetric.yaml", half_sets, "symmetric_half");
@@ -32,14 +33,14 @@ TEST(SymmetricCollapse, HalfDomainConservesMassStaysOnItsSideAndRunsOutAsTheFull
   }
   EXPECT_EQ(half.result("half_domain"), 1.0);
   EXPECT_EQ(full.result("half_domain"), 0.0);
-  // lattice: 16 columns (one side) x round(3 * 16) rows of rho dx^2
+  // lattice: n columns (one side) x round(3 n) rows of rho dx^2
   const double dx = half.summary["discretisation"]["dx"].get<double>();
-  EXPECT_NEAR(dx, 0.05 / 16, 1e-15);
+  EXPECT_NEAR(dx, 0.05 / n, 1e-15);
   EXPECT_EQ(full.summary["discretisation"]["dx"].get<double>(), dx);
-  EXPECT_EQ(half.summary["particles"]["material"].get<double>(), 16.0 * 48.0);
-  EXPECT_EQ(full.summary["particles"]["material"].get<double>(), 2.0 * 16.0 * 48.0);
+  EXPECT_EQ(half.summary["particles"]["material"].get<double>(), n * 3.0 * n);
+  EXPECT_EQ(full.summary["particles"]["material"].get<double>(), 2.0 * n * 3.0 * n);
   const double m_half = half.summary["mass"]["initial"].get<double>(), m_full = full.summary["mass"]["initial"].get<double>();
-  EXPECT_NEAR(m_half, 1600.0 * dx * dx * 16 * 48, 1e-12 * m_half);
+  EXPECT_NEAR(m_half, 1600.0 * dx * dx * n * 3 * n, 1e-12 * m_half);
   EXPECT_NEAR(2.0 * m_half, m_full, 1e-12 * m_full);
   // the symmetry plane is impermeable: nothing crosses x = 0 at any step (a particle centre stays at least a fraction
   // of dx inside; 0 is the plane itself)
