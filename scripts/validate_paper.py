@@ -259,6 +259,9 @@ D_SR = 0.048  # Table 2: half-width of the symmetric columns [m]
 TABLE2 = [("1 column", [3.0]), ("2 steps (2.375 + 0.625)", [2.375, 0.625]), ("2 steps (1.7188 + 1.2812)", [1.7188, 1.2812]),
           ("5 steps", [1.0] + [0.5] * 4), ("10 steps", [0.4688] + [0.2812] * 9)]
 TABLE2_KEYS = ["1", "2a", "2b", "5", "10"]  # --releases names of the rows above
+# Beyond the paper, only with --releases 20: twenty steps (the first part 0.25, the 10-step's share of the first part
+# halved, then 19 equal parts), to see whether the profiles keep converging as the parts shrink (10 against 20 steps).
+TABLE2_EXTRA = {"20": ("20 steps (not in the paper)", [0.25] + [2.75 / 19] * 19)}
 
 
 # Numerics of the slow-release study (Table 2, Fig. 8; the sudden collapses of Fig. 8 too, so that both sides of the
@@ -319,10 +322,11 @@ def table2(md):
     rows = list(enumerate(TABLE2))
     if ARGS.releases != "all":
         wanted = {x.strip() for x in ARGS.releases.split(",")}
-        unknown = wanted - set(TABLE2_KEYS)
+        unknown = wanted - set(TABLE2_KEYS) - set(TABLE2_EXTRA)
         if unknown:
-            sys.exit(f"--releases: unknown {', '.join(sorted(unknown))}; valid: {', '.join(TABLE2_KEYS)}")
+            sys.exit(f"--releases: unknown {', '.join(sorted(unknown))}; valid: {', '.join(TABLE2_KEYS + list(TABLE2_EXTRA))}")
         rows = [(i, r) for i, r in rows if TABLE2_KEYS[i] in wanted]
+        rows += [(key, TABLE2_EXTRA[key]) for key in TABLE2_EXTRA if key in wanted]
     table = [r for _, r in rows]
     cases = [slow_case(f"t2_{i}", sch, res_n) for i, (_, sch) in rows]
     res = run_all(cases)
@@ -362,11 +366,13 @@ def table2(md):
     fig.tight_layout()
     fig.savefig(DOCS / figure("fig7_slow_release_profiles"), dpi=130)
     md += ["", f"![Fig. 7]({figure('fig7_slow_release_profiles')})", ""]
-    if "5 steps" in profiles and "10 steps" in profiles:
-        dx = D_SR / res_n
-        d = profile_difference(profiles["5 steps"], profiles["10 steps"])
-        md += [f"Largest height difference between the 5-step and 10-step final profiles: {d * 1000:.2f} mm = "
-               f"{d / dx:.2f} particle spacings (target: at most 2).", ""]
+    dx = D_SR / res_n
+    for p1, p2, target in [("5 steps", "10 steps", " (target: at most 2)"), ("10 steps", TABLE2_EXTRA["20"][0], "")]:
+        if p1 in profiles and p2 in profiles:
+            d = profile_difference(profiles[p1], profiles[p2])
+            md += [f"Largest height difference between the {p1.split(' (')[0].replace(' steps', '-step')} and "
+                   f"{p2.split(' (')[0].replace(' steps', '-step')} final profiles: {d * 1000:.2f} mm = "
+                   f"{d / dx:.2f} particle spacings{target}.", ""]
 
 
 FIG8_A = [1, 2, 3, 5, 8]
@@ -514,9 +520,13 @@ DOC_SCALE = {"fig7_slow_release_profiles": 0.8, "fig8_sudden_vs_slow": 0.8}
 def figure(stem):
     """File name of a figure in docs/: STEM.png at the page's scale for that figure, STEM_scaleS.png at another
     scale, and a tagged run (--tag T, other --set options) adds _T, so that it never replaces the figures of
-    docs/validation.md."""
+    docs/validation.md. Fig. 7 of a subset of Table 2's releases (--releases) adds _releasesK1-K2..., for the same
+    reason."""
     scale = "" if math.isclose(ARGS.scale, DOC_SCALE.get(stem, 0.4)) else f"_scale{ARGS.scale:g}"
-    return f"{stem}{scale}" + (f"_{ARGS.tag}" if ARGS.tag else "") + ".png"
+    subset = ""
+    if stem.startswith("fig7") and ARGS.releases != "all":
+        subset = "_releases" + "-".join(x.strip() for x in ARGS.releases.split(","))
+    return f"{stem}{scale}{subset}" + (f"_{ARGS.tag}" if ARGS.tag else "") + ".png"
 
 
 def commit():
@@ -540,7 +550,8 @@ def main():
                          "paper's resolution)")
     ap.add_argument("--releases", default="all",
                     help="table2 only: comma-separated subset of its releases by number of steps, 1,2a,2b,5,10 "
-                         "(2a = 2.375 + 0.625, 2b = 1.7188 + 1.2812), e.g. 5,10 for the convergence check")
+                         "(2a = 2.375 + 0.625, 2b = 1.7188 + 1.2812), e.g. 5,10 for the convergence check; 20 adds a "
+                         "20-step release beyond the paper (0.25 + 19 x 0.1447), compared with the 10-step one")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="sets",
                     help="extra `talus run --set` for every case (after the case's own; repeatable), e.g. "
                          "--set projection.source=mixed")

@@ -283,22 +283,21 @@ bool ColumnCollapse::finished(const State& s, std::string& why) {
 }
 
 ColumnCollapse::Profile ColumnCollapse::profile(const State& s) const {
-  // deposit surface: the highest material particle (+ dx/2) in bins of width dx along the bed
+  // deposit surface (geometry::surface_heights): the highest material particle + dx/2 in bins of width dx along the
+  // bed. Detached grains are not deposit: particles beyond the front (geometry::front_position, the runout's own
+  // rule: groups of at most strays_ particles more than 2h ahead of the rest) are left out, on both sides of a
+  // full-width run. Until session 10 a bin needed two particles, which read a bin of a thin disordered layer that
+  // holds one particle centre as a hole of the layer's whole height (docs/granular.md, slow release)
   const long nb = std::max<long>(1, std::lround((x_end_ - (full_width_ ? -x_end_ : 0.0)) / s.dx));
   const Real xl = full_width_ ? -x_end_ : 0.0;
-  std::vector<Real> top(nb, 0.0);
-  std::vector<int> count(nb, 0);
-  for (std::size_t i = 0; i < s.particles.size(); ++i) {
-    if (!is_material(s.particles.kind[i])) continue;
-    const long b = std::clamp<long>(static_cast<long>((s.particles.x[i][0] - xl) / s.dx), 0, nb - 1);
-    top[b] = std::max(top[b], s.particles.x[i][1] + 0.5 * s.dx);
-    ++count[b];
-  }
+  const Real x_hi = geometry::front_position(s, 0, strays_);  // the foremost deposit particle + dx/2
+  const Real x_lo = full_width_ ? rear_position(s, strays_) : -std::numeric_limits<Real>::infinity();
+  const std::vector<Real> top = geometry::surface_heights(s, xl, nb, x_lo, x_hi);
   Profile pr;
   std::ostringstream csv;
   csv << "x,height\n";
   for (long b = 0; b < nb; ++b) {
-    const Real h = count[b] >= 2 ? top[b] : 0.0;  // a lone grain is not deposit
+    const Real h = top[static_cast<std::size_t>(b)];
     pr.hmax = std::max(pr.hmax, h);
     pr.x.push_back(xl + (b + 0.5) * s.dx);
     pr.h.push_back(h);

@@ -1,4 +1,5 @@
 /// geometry::front_position: detached grains are skipped, connected tongues and large groups count.
+/// geometry::surface_heights: the deposit surface per bin, one particle enough, strays beyond the front left out.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -46,6 +47,46 @@ TEST(FrontPosition, DetachedGroupLargerThanStraysCounts) {
   for (int k = 0; k < 5; ++k) add(s, 0.3 + 0.01 * k);  // a detached clump of 5 > 3: part of the flow (a jet)
   EXPECT_NEAR(talus::geometry::front_position(s, 0, 3), 0.34 + 0.005, 1e-12);
   EXPECT_NEAR(talus::geometry::front_position(s, 0, 5), 0.1, 1e-12);  // 5 allowed strays: skipped
+}
+
+TEST(SurfaceHeights, BlockIsFlatAtItsTopAndZeroBeyond) {
+  State s = block();  // 4 rows: top particles at y = 0.035, surface at 0.04
+  const auto h = talus::geometry::surface_heights(s, 0.0, 15, -1.0, talus::geometry::front_position(s, 0, 3));
+  ASSERT_EQ(h.size(), 15u);
+  for (int b = 0; b < 10; ++b) EXPECT_NEAR(h[b], 0.04, 1e-12) << "bin " << b;
+  for (int b = 10; b < 15; ++b) EXPECT_EQ(h[b], 0.0) << "bin " << b;
+}
+
+TEST(SurfaceHeights, ABinHoldingOneParticleOfALayerIsNoHole) {
+  // a layer three particles deep whose middle bin holds one particle centre (its neighbours lean over the bin
+  // edges, as in a disordered packing): the surface there is that particle's top, not 0
+  State s;
+  s.dx = 0.01;
+  s.h = 1.3 * s.dx;
+  s.rho0 = 1000.0;
+  const auto put = [&](Real x, Real y) { s.particles.add(Vec(x, y), Vec::Zero(), 0.1, s.rho0, talus::Kind::material); };
+  for (int b = 0; b < 5; ++b) {
+    if (b == 2) continue;
+    for (int r = 0; r < 3; ++r) put((b + 0.5) * s.dx, (r + 0.5) * s.dx);
+  }
+  put(0.0199, 0.006);  // bin 1, leaning over the edge towards bin 2
+  put(0.0301, 0.006);  // bin 3
+  put(0.0255, 0.022);  // the one particle of bin 2, top at 0.027
+  const auto h = talus::geometry::surface_heights(s, 0.0, 6, -1.0, talus::geometry::front_position(s, 0, 3));
+  EXPECT_NEAR(h[2], 0.027, 1e-12);
+  EXPECT_NEAR(h[1], 0.03, 1e-12);
+  EXPECT_EQ(h[5], 0.0);
+}
+
+TEST(SurfaceHeights, StraysBeyondTheFrontAreNotDeposit) {
+  State s = block();
+  for (int k = 1; k <= 3; ++k) add(s, 0.095 + 0.05 * k);  // three single grains ahead, 5 dx apart
+  const Real front = talus::geometry::front_position(s, 0, 3);
+  const auto h = talus::geometry::surface_heights(s, 0.0, 30, -1.0, front);
+  for (int b = 10; b < 30; ++b) EXPECT_EQ(h[b], 0.0) << "bin " << b;
+  // without the cut the grains would show as deposit one spacing high
+  const auto all = talus::geometry::surface_heights(s, 0.0, 30, -1.0, 1.0);
+  EXPECT_NEAR(all[14], 0.01, 1e-12);
 }
 
 TEST(FrontPosition, NoMaterialIsNaN) {
