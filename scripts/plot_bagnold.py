@@ -13,7 +13,7 @@ import json
 import math
 import os
 
-from talus_pyplot import plt  # noqa: E402  (Debian's matplotlib, installed when missing)
+from talus_pyplot import footer, plt  # noqa: E402  (Debian's matplotlib, installed when missing)
 
 
 def load(d):
@@ -37,8 +37,9 @@ def main():
     ap.add_argument("dirs", nargs="+")
     ap.add_argument("-o", "--output", default="docs/bagnold_profile.png")
     ap.add_argument("--labels", nargs="*", help="one label per directory (default: resolution and time)")
+    ap.add_argument("--command", help="the commands that made the runs, for the figure's footer (default: this one)")
     a = ap.parse_args()
-    fig, ax = plt.subplots(figsize=(5, 4.2))
+    fig, ax = plt.subplots(figsize=(5, 4.8))
     runs = [load(d) for d in a.dirs]
     h = runs[0]["h"]
     zz = [h * k / 200 for k in range(201)]
@@ -55,6 +56,7 @@ def main():
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title("Steady μ(I) flow down a 25° incline (ISPH)", fontsize=10)
     fig.tight_layout()
+    footer(fig, a.command, bottom=0.22, width=95)
     fig.savefig(a.output, dpi=130)
     print("wrote", a.output)
 

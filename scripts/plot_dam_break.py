@@ -9,28 +9,12 @@ Each RESULT_DIR is a `talus run examples/verification/dam_break.yaml --output RE
 time_normalised and front_normalised, summary.json). The figure footer records the command, machine and date.
 """
 import argparse
-import datetime
 import os
-import platform
 import sys
-import textwrap
 
-from talus_pyplot import plt  # noqa: E402  (Debian's matplotlib, installed when missing)
+from talus_pyplot import footer, plt  # noqa: E402  (Debian's matplotlib, installed when missing)
 
 from dam_break_data import KOSHIZUKA_OKA, MARTIN_MOYCE_1125, MARTIN_MOYCE_225, load_front  # noqa: E402
-
-
-def machine():
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return f"{platform.node()}, {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
 
 
 def load(run_dir):
@@ -76,11 +60,7 @@ def main():
     ax.set_title("Dam break, water column a wide and 2a high (n² = 2)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7.5, loc="upper left")
-    command = a.command or "/usr/bin/python3 " + " ".join(sys.argv)
-    footer = (textwrap.fill(command, 150, subsequent_indent="  ") + f"\n{machine()}\n"
-              f"{datetime.datetime.now().astimezone().strftime('%Y-%m-%d %H:%M %Z')}")
-    fig.text(0.01, 0.005, footer, fontsize=6, family="monospace", va="bottom")
-    fig.subplots_adjust(bottom=0.22)
+    footer(fig, a.command)
     os.makedirs(os.path.dirname(os.path.abspath(a.output)), exist_ok=True)
     fig.savefig(a.output, dpi=130)
     print("wrote", a.output)

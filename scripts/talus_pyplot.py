@@ -1,15 +1,19 @@
 """matplotlib.pyplot (Agg) for the scripts in scripts/: Debian's python3-matplotlib, installed when it is missing.
 
     from talus_pyplot import plt
+    from talus_pyplot import footer   # command, machine and date under a figure
 
 Order: the running interpreter's matplotlib; else Debian's /usr/bin/python3 if it has it (the script is re-executed
 with it, e.g. from a pyenv python); else `scripts/install-deps.sh --docs` (apt-get, as root or through sudo) and the
 script is re-executed once. Only Debian packages are installed, never pip.
 """
+import datetime
 import os
 import pathlib
+import platform
 import subprocess
 import sys
+import textwrap
 
 _DEBIAN = "/usr/bin/python3"
 _INSTALL = pathlib.Path(__file__).resolve().parent / "install-deps.sh"
@@ -37,3 +41,27 @@ def _pyplot():
 
 
 plt = _pyplot()
+
+
+def machine():
+    """Host, CPU model, core count and kernel, for figure footers and benchmark tables."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{platform.node()}, {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
+
+
+def footer(fig, command=None, bottom=0.22, width=150):
+    """Write the command that made the figure (default: this script's command line), the machine and the date
+    under it (wrapped at `width` characters), and make room for them."""
+    command = command or "/usr/bin/python3 " + " ".join(sys.argv)
+    text = (textwrap.fill(command, width, subsequent_indent="  ") + f"\n{machine()}\n"
+            f"{datetime.datetime.now().astimezone().strftime('%Y-%m-%d %H:%M %Z')}")
+    fig.text(0.01, 0.005, text, fontsize=6, family="monospace", va="bottom")
+    fig.subplots_adjust(bottom=bottom)
