@@ -9,7 +9,9 @@ preconditioner name or a key=value of the pressure_solver block (eigen:incomplet
 
 Run it on an otherwise idle machine: OpenMP threads and other processes share the two cores.
 """
-import argparse, json, os, platform, statistics, subprocess, tempfile, datetime, pathlib
+import argparse, json, os, statistics, subprocess, tempfile, datetime, pathlib
+
+from talus_machine import machine
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 TALUS = ROOT / "build" / "bin" / "talus"
@@ -41,18 +43,6 @@ def stage_table(rows, headers, label, digits):
     for r in rows:
         lines.append("| " + " | ".join(label(r) + [f"{r['stages'].get(k, 0):.{digits}f}" for k in keys]) + " |")
     return lines
-
-
-def machine():
-    cpu = "unknown"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{platform.node()}, {cpu}, {os.cpu_count()} cores, {platform.platform()}"
 
 
 def main():

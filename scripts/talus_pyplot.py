@@ -10,10 +10,11 @@ script is re-executed once. Only Debian packages are installed, never pip.
 import datetime
 import os
 import pathlib
-import platform
 import subprocess
 import sys
 import textwrap
+
+from talus_machine import machine
 
 _DEBIAN = "/usr/bin/python3"
 _INSTALL = pathlib.Path(__file__).resolve().parent / "install-deps.sh"
@@ -41,20 +42,6 @@ def _pyplot():
 
 
 plt = _pyplot()
-
-
-def machine():
-    """Host, CPU model, core count and kernel, for figure footers and benchmark tables."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return f"{platform.node()}, {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
 
 
 def footer(fig, command=None, bottom=0.22, width=150):
