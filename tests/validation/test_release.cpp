@@ -66,6 +66,25 @@ TEST(SlowRelease, TwoStepsConserveTheSpecifiedMassAndDoNotOverlap) {
   EXPECT_EQ(r.result("aspect_ratio"), 1.5);
   EXPECT_TRUE(std::filesystem::exists(r.dir / "deposit_profile_stage_1.csv"));
   EXPECT_TRUE(std::filesystem::exists(r.dir / "deposit_profile_stage_2.csv"));
+  // the deposit at rest is one body from the back wall to the front: every bin of the final profile up to the
+  // front holds material (geometry::surface_heights; the former two-per-bin rule read single-particle bins as holes)
+  {
+    std::ifstream in(r.dir / "deposit_profile.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    EXPECT_EQ(line, "x,height");
+    const double front = d_i + r.result("runout");
+    long bins = 0, empty = 0;
+    while (std::getline(in, line)) {
+      double x = 0, h = 0;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf", &x, &h), 2) << line;
+      if (x + 0.5 * dx > front) break;
+      ++bins;
+      if (!(h > 0.0)) ++empty, ADD_FAILURE() << "empty profile bin at x = " << x << " m, front at " << front << " m";
+    }
+    EXPECT_GE(bins, std::lround(front / dx) - 1);
+    EXPECT_EQ(empty, 0);
+  }
   // more material on the same deposit: the front does not move back
   EXPECT_GE(stages[1].runout_normalised, stages[0].runout_normalised - 1.0 / 12);
   std::printf("[ info ] stage runouts/d_i %.3f, %.3f; slope %.1f deg; wedge relation %.3f; min spacing %.3f dx\n",
