@@ -144,9 +144,12 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
                 "explicit: eq. 14 as it stands, dt limited by the viscous number; implicit: the diffusive part "
                 "div(eta grad v) backward Euler with eta frozen over the step, the rest of eq. 14 explicit "
                 "(needed for granular static regions, where eta = mu p / |gamma_dot| is huge)")
-      .choice("remainder", "none", {"explicit", "none"},
+      .choice("remainder", "none", {"explicit", "none", "transpose"},
               "implicit only: explicit: add eq. 14 minus the Morris operator (both with v^n), so the converged "
-              "operator is eq. 14; none: generalised-Newtonian div(eta grad v) only")
+              "operator is eq. 14; none: generalised-Newtonian div(eta grad v) only; transpose: add div(eta (grad "
+              "v)^T) explicitly (v^n, the step's eta; difference-form divergence of the tensor with corrected "
+              "gradients), the part of div(eta gamma_dot) that div(eta grad v) leaves out where eta varies "
+              "(experimental, session 10)")
       .real("max_residual", 1e-4, "-", Range::open(0.0, 1.0), "implicit solve: accepted relative residual")
       .choice("balance_at_walls", "difference", {"difference", "material_gradient"},
               "pressure_balanced only, the lagged pressure gradient of particles with wall neighbours: difference: "
@@ -690,6 +693,8 @@ struct Simulation::Impl {
     morris_v.resize(n);
     const bool remainder = stress_p.string("remainder") == "explicit";
     if (remainder) detail::morris_viscous(s, shear_use, eps2, shear_v_, morris_v);
+    const bool transpose = stress_p.string("remainder") == "transpose";
+    if (transpose) transpose_stress(morris_v);
     // pressure_balanced: the lagged pressure gradient (difference form, as the corrector; pairs at x^n)
     const bool balanced = stress_p.string("implicit_forcing") == "pressure_balanced";
     const int picard = static_cast<int>(stress_p.integer("picard_iterations"));
@@ -724,6 +729,7 @@ struct Simulation::Impl {
       if (!is_material(ps.kind[a])) continue;
       // explicit: v + dt (g + eq14); implicit Morris part removed from it (remainder) or eq. 14 dropped (none)
       rhs_v[a] = remainder ? Vec(vstar[a] + dt * morris_v[a]) : Vec(ps.v[a] + dt * s.gravity);
+      if (transpose) rhs_v[a] += dt * morris_v[a];
       if (balanced) rhs_v[a] -= dt * grad_p_lag_[a];
     }
     viscous_solve_once(dt, eps2);
@@ -741,6 +747,42 @@ struct Simulation::Impl {
       for (std::size_t a = 0; a < n; ++a)
         if (is_material(ps.kind[a])) vstar[a] += dt * grad_p_lag_[a];
   }
+
+  /// stress.remainder = transpose: out_a = div(eta (grad v)^T)_a / rho_a for material particles, with the shear
+  /// velocities of the step and the rheology's eta. div(eta gamma_dot) = div(eta grad v) + div(eta (grad v)^T); the
+  /// implicit Morris operator is the first term, this is the second (for constant eta and div v = 0 it vanishes).
+  /// T = eta (grad v)^T, (grad v)_ij = d v_i / d x_j from the corrected gradient as in eq. 23; div T by the difference
+  /// form sum_b V_b (T_b - T_a) gradW_c (exact for linear T).
+  void transpose_stress(std::vector<Vec>& out) {
+    auto& ps = s.particles;
+    const auto& P = s.pairs;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ps.size());
+    transpose_T_.assign(ps.size(), Mat::Zero());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t a = 0; a < n; ++a) {
+      if (!shear_use[a]) continue;
+      Mat g = Mat::Zero();
+      for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
+        const Index b = P.j[q];
+        if (!shear_use[b]) continue;
+        g.noalias() += ((shear_v_[b] - shear_v_[a]) * (ps.m[b] / ps.rho[b])) * P.gradW_c[q].transpose();
+      }
+      transpose_T_[a] = ps.eta[a] * g.transpose();
+    }
+    out.assign(ps.size(), Vec::Zero());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t a = 0; a < n; ++a) {
+      if (!is_material(ps.kind[a])) continue;
+      Vec f = Vec::Zero();
+      for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
+        const Index b = P.j[q];
+        if (!shear_use[b]) continue;
+        f.noalias() += (ps.m[b] / ps.rho[b]) * ((transpose_T_[b] - transpose_T_[a]) * P.gradW_c[q]);
+      }
+      out[a] = f / ps.rho[a];
+    }
+  }
+  std::vector<Mat> transpose_T_;
 
   /// One backward-Euler viscous solve with the current eta: rhs_v in, vstar out; counted and checked.
   void viscous_solve_once(Real dt, Real eps2) {
