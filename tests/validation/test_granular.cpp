@@ -168,14 +168,13 @@ TEST(InclinedLayer, SteadyMuIFlowMatchesTheBagnoldProfile) {
 // +5.0% and +6.0% horizontal; a layer 2 particles deep +44%: docs/granular.md, sliding-block law.) A missing basal
 // friction, a stiff viscous operator carrying the weight (35% low pressure, seen on the static layer) or a stress
 // normalised by |gamma_dot| without the 1/2 of the second invariant (would give -29%) each fail it.
-class SlidingBlock : public ::testing::TestWithParam<double> {};
-
-TEST_P(SlidingBlock, MeanVelocityFallsAtTheCoulombRate) {
-  const double theta = GetParam();
+// The sliding block at angle theta [deg], with extra --set overrides: the mean velocity must fall at the Coulomb rate.
+static void expect_coulomb_deceleration(double theta, const std::vector<std::string>& extra, const std::string& name) {
   const std::string end_time = theta > 0 ? "0.45" : "0.3";  // the slope's longer stop, U / (g (mu cos - sin))
-  const auto r = run_example("examples/validation/sliding_layer.yaml",
-                             {"scene.angle=" + std::to_string(theta), "scene.end_time=" + end_time, "output.vtk=false"},
-                             "sliding_block_" + std::to_string(static_cast<int>(theta)));
+  std::vector<std::string> sets = {"scene.angle=" + std::to_string(theta), "scene.end_time=" + end_time,
+                                   "output.vtk=false"};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  const auto r = run_example("examples/validation/sliding_layer.yaml", sets, name);
   ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
   ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
   expect_conserved(r);
@@ -189,10 +188,23 @@ TEST_P(SlidingBlock, MeanVelocityFallsAtTheCoulombRate) {
   EXPECT_NEAR(mu_b / mu, 1.0, 0.08) << "basal friction coefficient " << mu_b << " against tan(phi) = " << mu;
   // once stopped it stays stopped (a slope below the friction angle): no creep beyond a few mm/s
   EXPECT_LT(r.result("max_speed"), 0.01 * U);
-  std::printf("[ info ] sliding block at %.0f deg: deceleration %.3f m/s^2 (Coulomb %.3f), basal friction %.4f against "
-              "tan(phi) %.4f (%+.1f%%)\n", theta, a, g * (mu * std::cos(th) - std::sin(th)), mu_b, mu,
-              100 * (mu_b / mu - 1));
+  std::printf("[ info ] sliding block at %.0f deg%s: deceleration %.3f m/s^2 (Coulomb %.3f), basal friction %.4f "
+              "against tan(phi) %.4f (%+.1f%%)\n", theta, extra.empty() ? "" : (" (" + extra[0] + ")").c_str(), a,
+              g * (mu * std::cos(th) - std::sin(th)), mu_b, mu, 100 * (mu_b / mu - 1));
   talus::validation::remove_run(r);
+}
+
+class SlidingBlock : public ::testing::TestWithParam<double> {};
+
+TEST_P(SlidingBlock, MeanVelocityFallsAtTheCoulombRate) {
+  const double theta = GetParam();
+  expect_coulomb_deceleration(theta, {}, "sliding_block_" + std::to_string(static_cast<int>(theta)));
+}
+
+// stress.remainder = transpose adds div(eta (grad v)^T), which vanishes in plug flow and simple shear u(z): the block
+// must decelerate at the same Coulomb rate with it (the term is not a hidden extra friction)
+TEST(SlidingBlockTranspose, TheTransposedStressLeavesTheCoulombRate) {
+  expect_coulomb_deceleration(0.0, {"stress.remainder=transpose"}, "sliding_block_transpose");
 }
 
 INSTANTIATE_TEST_SUITE_P(Slopes, SlidingBlock, ::testing::Values(0.0, 10.0),
