@@ -541,6 +541,9 @@ struct Simulation::Impl {
     auto& ps = s.particles;
     const auto& P = s.pairs;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ps.size());
+    // stress.remainder = transpose needs the velocity gradient itself (transpose_stress), not only its symmetric part
+    const bool keep = stress_p.string("remainder") == "transpose";
+    if (keep) grad_v_.resize(ps.size());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < n; ++a) {
       Mat g = Mat::Zero();
@@ -553,8 +556,10 @@ struct Simulation::Impl {
         }
       }
       ps.strain_rate[a] = g + g.transpose();
+      if (keep) grad_v_[a] = g;
     }
   }
+  std::vector<Mat> grad_v_;  ///< (grad v)_ij = d v_i / d x_j of the last compute_strain_rate (remainder = transpose)
 
   /// The pressure particle i's friction is computed with: on free-surface particles (flags of the last projection)
   /// with stress.surface_pressure = half_layer at least the overburden of half a particle layer, rho0 |g| dx / 2,
@@ -694,7 +699,7 @@ struct Simulation::Impl {
     const bool remainder = stress_p.string("remainder") == "explicit";
     if (remainder) detail::morris_viscous(s, shear_use, eps2, shear_v_, morris_v);
     const bool transpose = stress_p.string("remainder") == "transpose";
-    if (transpose) transpose_stress(morris_v);
+    if (transpose) transpose_stress(transpose_f_);
     // pressure_balanced: the lagged pressure gradient (difference form, as the corrector; pairs at x^n)
     const bool balanced = stress_p.string("implicit_forcing") == "pressure_balanced";
     const int picard = static_cast<int>(stress_p.integer("picard_iterations"));
@@ -729,7 +734,7 @@ struct Simulation::Impl {
       if (!is_material(ps.kind[a])) continue;
       // explicit: v + dt (g + eq14); implicit Morris part removed from it (remainder) or eq. 14 dropped (none)
       rhs_v[a] = remainder ? Vec(vstar[a] + dt * morris_v[a]) : Vec(ps.v[a] + dt * s.gravity);
-      if (transpose) rhs_v[a] += dt * morris_v[a];
+      if (transpose) rhs_v[a] += dt * transpose_f_[a];
       if (balanced) rhs_v[a] -= dt * grad_p_lag_[a];
     }
     viscous_solve_once(dt, eps2);
@@ -748,27 +753,19 @@ struct Simulation::Impl {
         if (is_material(ps.kind[a])) vstar[a] += dt * grad_p_lag_[a];
   }
 
-  /// stress.remainder = transpose: out_a = div(eta (grad v)^T)_a / rho_a for material particles, with the shear
-  /// velocities of the step and the rheology's eta. div(eta gamma_dot) = div(eta grad v) + div(eta (grad v)^T); the
+  /// stress.remainder = transpose: out_a = div(eta (grad v)^T)_a / rho_a for material particles, with the velocity
+  /// gradient of the step's strain rate (grad_v_, eq. 23 before symmetrisation; the pairs and corrected gradients are
+  /// still those it used) and the rheology's eta. div(eta gamma_dot) = div(eta grad v) + div(eta (grad v)^T); the
   /// implicit Morris operator is the first term, this is the second (for constant eta and div v = 0 it vanishes).
-  /// T = eta (grad v)^T, (grad v)_ij = d v_i / d x_j from the corrected gradient as in eq. 23; div T by the difference
-  /// form sum_b V_b (T_b - T_a) gradW_c (exact for linear T).
+  /// T = eta (grad v)^T; div T by the difference form sum_b V_b (T_b - T_a) gradW_c (exact for linear T).
   void transpose_stress(std::vector<Vec>& out) {
     auto& ps = s.particles;
     const auto& P = s.pairs;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ps.size());
-    transpose_T_.assign(ps.size(), Mat::Zero());
+    transpose_T_.resize(ps.size());
 #pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t a = 0; a < n; ++a) {
-      if (!shear_use[a]) continue;
-      Mat g = Mat::Zero();
-      for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
-        const Index b = P.j[q];
-        if (!shear_use[b]) continue;
-        g.noalias() += ((shear_v_[b] - shear_v_[a]) * (ps.m[b] / ps.rho[b])) * P.gradW_c[q].transpose();
-      }
-      transpose_T_[a] = ps.eta[a] * g.transpose();
-    }
+    for (std::ptrdiff_t a = 0; a < n; ++a)
+      transpose_T_[a] = shear_use[a] ? Mat(ps.eta[a] * grad_v_[a].transpose()) : Mat(Mat::Zero());
     out.assign(ps.size(), Vec::Zero());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < n; ++a) {
@@ -783,6 +780,7 @@ struct Simulation::Impl {
     }
   }
   std::vector<Mat> transpose_T_;
+  std::vector<Vec> transpose_f_;
 
   /// One backward-Euler viscous solve with the current eta: rhs_v in, vstar out; counted and checked.
   void viscous_solve_once(Real dt, Real eps2) {
