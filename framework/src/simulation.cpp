@@ -144,12 +144,12 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
                 "explicit: eq. 14 as it stands, dt limited by the viscous number; implicit: the diffusive part "
                 "div(eta grad v) backward Euler with eta frozen over the step, the rest of eq. 14 explicit "
                 "(needed for granular static regions, where eta = mu p / |gamma_dot| is huge)")
-      .choice("remainder", "none", {"explicit", "none", "transpose"},
-              "implicit only: explicit: add eq. 14 minus the Morris operator (both with v^n), so the converged "
-              "operator is eq. 14; none: generalised-Newtonian div(eta grad v) only; transpose: add div(eta (grad "
-              "v)^T) explicitly (v^n, the step's eta; difference-form divergence of the tensor with corrected "
-              "gradients), the part of div(eta gamma_dot) that div(eta grad v) leaves out where eta varies "
-              "(experimental, session 10)")
+      .choice("remainder", "transpose", {"explicit", "none", "transpose"},
+              "implicit only: transpose: add div(eta (grad v)^T) explicitly (v^n, the step's eta; difference-form "
+              "divergence of the tensor with corrected gradients), the part of div(eta gamma_dot) = div tau that "
+              "the implicit div(eta grad v) leaves out where eta varies (default since session 11); none: "
+              "generalised-Newtonian div(eta grad v) only (the default up to session 10); explicit: add eq. 14 "
+              "minus the Morris operator (both with v^n), so the converged operator is eq. 14")
       .real("max_residual", 1e-4, "-", Range::open(0.0, 1.0), "implicit solve: accepted relative residual")
       .choice("balance_at_walls", "difference", {"difference", "material_gradient"},
               "pressure_balanced only, the lagged pressure gradient of particles with wall neighbours: difference: "

@@ -29,9 +29,34 @@ void expect_conserved(const talus::validation::Run& r) {
 }
 }  // namespace
 
-// a = 2 at 16 particles across d_i (512 particles; the paper uses 64 across). For a = 1.999 the issue fixes the band
-// 0.85 x 1.2a to 1.15 x 1.9a^(2/3), the two Lube fits that bracket the transition.
-TEST(Collapse, RunsToRestInsideTheLubeBandAndMuIRunsShorterThanMohrCoulomb) {
+// a = 2 (d_i = 0.083 m, h_i = 0.1663 m). For a = 1.999 the issue fixes the band 0.85 x 1.2a to 1.15 x 1.9a^(2/3),
+// the two Lube fits that bracket the transition, at the paper's resolution (64 particles across d_i, 8192
+// particles): that is this first test, the issue's own criterion (about 40 s on one thread).
+TEST(Collapse, MuIAtThePaperResolutionRunsOutInsideTheLubeBand) {
+  const auto mu = run_example("examples/collapse/column_collapse.yaml", {"output.interval=0"}, "collapse_mu_i_64");
+  ASSERT_EQ(mu.exit_code, 0) << "see " << mu.dir;
+  ASSERT_EQ(mu.summary["status"], "finished") << mu.summary["reason"] << " (expected: at rest)";
+  expect_conserved(mu);
+  EXPECT_EQ(mu.summary["particles"]["material"].get<double>(), 8192.0);
+  const double a = mu.result("aspect_ratio");
+  const double lo = 0.85 * 1.2 * a, hi = 1.15 * 1.9 * std::cbrt(a * a);
+  EXPECT_GT(mu.result("runout_normalised"), lo) << mu.dir;
+  EXPECT_LT(mu.result("runout_normalised"), hi) << mu.dir;
+  EXPECT_LT(mu.result("final_height_normalised"), a);  // a = 2 is past the break: the deposit is lower than the column
+  std::printf("[ info ] mu_i, 64 across: runout/d_i = %.3f (band %.3f-%.3f), h_inf/d_i = %.3f, t_rest = %.3f s, "
+              "%d steps, wall %.1f s\n",
+              mu.result("runout_normalised"), lo, hi, mu.result("final_height_normalised"), mu.result("time_to_rest"),
+              mu.summary["steps"].get<int>(), mu.summary["wall_time"]["total"].get<double>());
+  talus::validation::remove_run(mu);
+}
+
+// The same column at 16 across (512 particles), both rheologies. mu(I) >= mu_s everywhere, so the rate-dependent law
+// cannot run further than Mohr-Coulomb at phi = phi_s (a physical ordering that holds at any resolution), and both
+// must come to rest with mass conserved. Mohr-Coulomb 31 deg must lie in the band as well (measured 2.737 at 16
+// across, 3.355 at 64). The coarse mu(I) run is not held to the band: with the full stress divergence (the default
+// stress.remainder = transpose) its runout grows with resolution, 1.936 / 1.989 / 2.075 / 2.210 / 2.284 at 16 / 26 /
+// 32 / 45 / 64 across, and at 16 across it lies 5% below the band's lower edge 2.04 (docs/granular.md).
+TEST(Collapse, CoarseRunsComeToRestAndMuIRunsShorterThanMohrCoulomb) {
   const auto mu = run_example("examples/collapse/column_collapse.yaml", {"scene.resolution=16"}, "collapse_mu_i");
   const auto mc = run_example("examples/collapse/column_collapse.yaml",
                               {"scene.resolution=16", "rheology.type=mohr_coulomb", "rheology.friction_angle=31"},
@@ -40,18 +65,18 @@ TEST(Collapse, RunsToRestInsideTheLubeBandAndMuIRunsShorterThanMohrCoulomb) {
     ASSERT_EQ(r->exit_code, 0) << "see " << r->dir;
     ASSERT_EQ(r->summary["status"], "finished") << r->summary["reason"] << " (expected: at rest)";
     expect_conserved(*r);
-    const double a = r->result("aspect_ratio");
-    const double lo = 0.85 * 1.2 * a, hi = 1.15 * 1.9 * std::cbrt(a * a);
-    EXPECT_GT(r->result("runout_normalised"), lo) << r->dir;
-    EXPECT_LT(r->result("runout_normalised"), hi) << r->dir;
-    // shallow columns keep their height, a = 2 is past the break: the deposit is lower than the column
-    EXPECT_LT(r->result("final_height_normalised"), a);
-    std::printf("[ info ] %s: runout/d_i = %.3f (band %.3f-%.3f), h_inf/d_i = %.3f, t_rest = %.3f s\n",
-                r->summary["modules"]["rheology"]["name"].get<std::string>().c_str(), r->result("runout_normalised"),
-                lo, hi, r->result("final_height_normalised"), r->result("time_to_rest"));
+    EXPECT_LT(r->result("final_height_normalised"), r->result("aspect_ratio"));
   }
+  const double a = mc.result("aspect_ratio");
+  const double lo = 0.85 * 1.2 * a, hi = 1.15 * 1.9 * std::cbrt(a * a);
+  EXPECT_GT(mc.result("runout_normalised"), lo) << mc.dir;
+  EXPECT_LT(mc.result("runout_normalised"), hi) << mc.dir;
   EXPECT_LT(mu.result("runout_normalised"), mc.result("runout_normalised"))
       << "mu(I) >= mu_s everywhere: it must not run further than Mohr-Coulomb at phi = phi_s";
+  for (const auto* r : {&mu, &mc})
+    std::printf("[ info ] %s, 16 across: runout/d_i = %.3f (band %.3f-%.3f), h_inf/d_i = %.3f, t_rest = %.3f s\n",
+                r->summary["modules"]["rheology"]["name"].get<std::string>().c_str(), r->result("runout_normalised"),
+                lo, hi, r->result("final_height_normalised"), r->result("time_to_rest"));
   talus::validation::remove_run(mu);
   talus::validation::remove_run(mc);
 }
@@ -201,10 +226,11 @@ TEST_P(SlidingBlock, MeanVelocityFallsAtTheCoulombRate) {
   expect_coulomb_deceleration(theta, {}, "sliding_block_" + std::to_string(static_cast<int>(theta)));
 }
 
-// stress.remainder = transpose adds div(eta (grad v)^T), which vanishes in plug flow and simple shear u(z): the block
-// must decelerate at the same Coulomb rate with it (the term is not a hidden extra friction)
-TEST(SlidingBlockTranspose, TheTransposedStressLeavesTheCoulombRate) {
-  expect_coulomb_deceleration(0.0, {"stress.remainder=transpose"}, "sliding_block_transpose");
+// stress.remainder = transpose (the default) adds div(eta (grad v)^T), which vanishes in plug flow and simple shear
+// u(z): the block must decelerate at the same Coulomb rate with it as without it (the term is not a hidden extra
+// friction); this runs the generalised-Newtonian step alone (remainder = none) against the same law.
+TEST(SlidingBlockWithoutTranspose, TheGeneralisedNewtonianStepGivesTheSameCoulombRate) {
+  expect_coulomb_deceleration(0.0, {"stress.remainder=none"}, "sliding_block_no_transpose");
 }
 
 INSTANTIATE_TEST_SUITE_P(Slopes, SlidingBlock, ::testing::Values(0.0, 10.0),
