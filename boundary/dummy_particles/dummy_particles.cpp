@@ -35,6 +35,13 @@ void DummyParticles::declare(ParamDecl& d) {
               "extrapolated: its own p_w, continued to its depth behind the wall line (a layer 3 dx deep carries "
               "the overburden of that depth, which the material does not have: thin layers braked 21-44% too hard; "
               "the default up to session 8)")
+      .choice("penetration", "clamp", {"clamp", "allow"},
+              "a material particle centre found behind a fixed wall's line (or a symmetry plane) at the end of a "
+              "step: clamp: put it back on the line and remove its velocity into the wall (impermeability as a "
+              "constraint; summary.json boundary.wall_clamps counts the particle-steps, wall_clamp_depth_max_dx "
+              "the deepest in spacings); allow: leave it (the pressure of the dummies alone keeps the material "
+              "out, which free-surface particles next to a wall, p = 0, escape: up to 3 dx deep in the tall "
+              "collapses, docs/granular.md)")
       .boolean("no_tension", false,
                "neumann, adami2012: clamp the dummy pressures at 0 (breaks the hydrostatic balance where a wall rises "
                "above the free surface, see docs/verification.md); neumann_pairwise: only the values written for output");
@@ -47,7 +54,8 @@ DummyParticles::DummyParticles(const Params& p)
       adami_(p.string("pressure") == "adami2012"),
       neumann_(p.string("pressure") == "neumann_pairwise"),
       no_tension_(p.boolean("no_tension")),
-      wall_line_friction_(p.string("friction_pressure") == "wall_line") {
+      wall_line_friction_(p.string("friction_pressure") == "wall_line"),
+      clamp_(p.string("penetration") == "clamp") {
   std::string list = p.string("free_slip_walls");
   std::size_t start = 0;
   while (start <= list.size()) {
@@ -199,6 +207,44 @@ void DummyParticles::build(const std::vector<WallSegment>& walls, State& s) {
         normal[i] = walls_[static_cast<std::size_t>(tag)].normal.normalized();
     }
   }
+}
+
+/// penetration = clamp: every material particle whose centre lies behind the line of a fixed wall or symmetry plane
+/// (signed distance d = (x - a) . n > 0 along the normal into the solid, and its foot on the segment) is put back on
+/// the line, x -= d n, and its velocity into the wall, (v . n) > 0, is removed (the walls are at rest; gates are not
+/// clamped). Runs at the end of every step (constrain), so frames and diagnostics never see a particle behind a wall.
+void DummyParticles::constrain(State& s) {
+  if (clamp_) clamp_to_walls(s);
+}
+
+void DummyParticles::clamp_to_walls(State& s) {
+  auto& ps = s.particles;
+  clamp_dx_ = s.dx;
+  for (const auto& w : walls_) {
+    if (w.gate) continue;
+    const Vec n = w.normal.normalized(), t = w.b - w.a;
+    const Real len2 = t.squaredNorm();
+    if (!(len2 > 0.0)) continue;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (!is_material(ps.kind[i])) continue;
+      const Vec r = ps.x[i] - w.a;
+      const Real d = r.dot(n);
+      if (!(d > 0.0)) continue;
+      const Real f = r.dot(t) / len2;  // foot of the particle on the segment, 0 ... 1
+      if (f < 0.0 || f > 1.0) continue;
+      ps.x[i] -= d * n;
+      const Real vn = ps.v[i].dot(n);
+      if (vn > 0.0) ps.v[i] -= vn * n;
+      ++clamps_;
+      clamp_depth_max_ = std::max(clamp_depth_max_, d);
+    }
+  }
+}
+
+std::vector<std::pair<std::string, double>> DummyParticles::counters() const {
+  if (!clamp_) return {};
+  return {{"wall_clamps", static_cast<double>(clamps_)},
+          {"wall_clamp_depth_max_dx", clamp_dx_ > 0.0 ? clamp_depth_max_ / clamp_dx_ : 0.0}};
 }
 
 bool DummyParticles::update(State& s) {

@@ -54,6 +54,8 @@ class DummyParticles : public Boundary {
   bool in_shear_sums() const override { return no_slip_; }
   bool pressure_in_ppe() const override { return in_ppe_; }
   void set_pressure(State& state) override;
+  void constrain(State& state) override;
+  std::vector<std::pair<std::string, double>> counters() const override;
 
  private:
   int layers_;
@@ -67,6 +69,11 @@ class DummyParticles : public Boundary {
   std::vector<WallSegment> walls_;
   std::vector<std::string> free_slip_walls_;  ///< free_slip_walls: names of walls that are free-slip
   std::vector<bool> removed_;
+  bool clamp_ = true;                  ///< penetration: clamp
+  std::size_t clamps_ = 0;             ///< particle-steps clamped back to a wall line
+  Real clamp_depth_max_ = 0.0;         ///< the deepest of them behind the wall line [m]
+  Real clamp_dx_ = 0.0;                ///< dx, to report that depth in spacings
+  void clamp_to_walls(State& state);
 };
 
 }  // namespace talus::boundary

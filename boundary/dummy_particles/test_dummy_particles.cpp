@@ -160,3 +160,46 @@ TEST(DummyParticles, WallLineFrictionPressureIsThePressureWhereTheMaterialTouche
     EXPECT_GT(checked, 60u);  // three layers under 30 spacings, less the ends
   }
 }
+
+// penetration = clamp (the default): at the end of a step a material particle centre behind a fixed wall's line or a
+// symmetry plane is put back on the line and loses its velocity into the wall; one in front of the walls, one past
+// the end of a segment and one behind the gate are left alone (gates move and are not clamped).
+TEST(DummyParticles, ClampPutsParticlesBehindAWallLineBackOnItAndRemovesTheirVelocityIntoIt) {
+  auto b = make("boundary: {type: dummy_particles, layers: 3, slip: no_slip}");
+  talus::State s = state();
+  b.build(half_domain(), s);
+  auto& ps = s.particles;
+  const std::size_t behind_bed = ps.add(Vec(0.02, -0.004), Vec(0.3, -0.5), 1.0, 1600, Kind::material);
+  const std::size_t behind_plane = ps.add(Vec(-0.003, 0.05), Vec(-0.2, 0.1), 1.0, 1600, Kind::material);
+  const std::size_t leaving = ps.add(Vec(0.01, -0.002), Vec(0.0, 0.4), 1.0, 1600, Kind::material);  // moving out
+  const std::size_t inside = ps.add(Vec(0.02, 0.03), Vec(0.1, -0.1), 1.0, 1600, Kind::material);
+  const std::size_t past_end = ps.add(Vec(0.35, -0.004), Vec(0.0, -0.1), 1.0, 1600, Kind::material);
+  const std::size_t behind_gate = ps.add(Vec(0.052, 0.05), Vec(0.1, 0.0), 1.0, 1600, Kind::material);
+  b.constrain(s);
+  EXPECT_DOUBLE_EQ(ps.x[behind_bed][0], 0.02);
+  EXPECT_DOUBLE_EQ(ps.x[behind_bed][1], 0.0);
+  EXPECT_DOUBLE_EQ(ps.v[behind_bed][0], 0.3);  // tangential velocity kept
+  EXPECT_DOUBLE_EQ(ps.v[behind_bed][1], 0.0);  // into the bed removed
+  EXPECT_DOUBLE_EQ(ps.x[behind_plane][0], 0.0);
+  EXPECT_DOUBLE_EQ(ps.v[behind_plane][0], 0.0);
+  EXPECT_DOUBLE_EQ(ps.v[behind_plane][1], 0.1);
+  EXPECT_DOUBLE_EQ(ps.x[leaving][1], 0.0);
+  EXPECT_DOUBLE_EQ(ps.v[leaving][1], 0.4);  // already moving out of the wall: kept
+  EXPECT_EQ(ps.x[inside], Vec(0.02, 0.03));
+  EXPECT_EQ(ps.x[past_end], Vec(0.35, -0.004));
+  EXPECT_EQ(ps.x[behind_gate], Vec(0.052, 0.05));
+  const auto c = b.counters();
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].first, "wall_clamps");
+  EXPECT_EQ(c[0].second, 3.0);
+  EXPECT_EQ(c[1].first, "wall_clamp_depth_max_dx");
+  EXPECT_NEAR(c[1].second, 0.4, 1e-12);  // 4 mm behind the bed, dx = 1 cm
+  // penetration = allow: nothing moves, no counters
+  auto off = make("boundary: {type: dummy_particles, layers: 3, slip: no_slip, penetration: allow}");
+  talus::State s2 = state();
+  off.build(half_domain(), s2);
+  const std::size_t k = s2.particles.add(Vec(0.02, -0.004), Vec(0.3, -0.5), 1.0, 1600, Kind::material);
+  off.constrain(s2);
+  EXPECT_EQ(s2.particles.x[k], Vec(0.02, -0.004));
+  EXPECT_TRUE(off.counters().empty());
+}

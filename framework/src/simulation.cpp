@@ -1347,6 +1347,7 @@ struct Simulation::Impl {
     correct(dt);                         // eqs. 15-16, 20-21
     correct_density_by_position(dt);     // optional: projection.density_correction = position
     shift_particles(dt);                 // optional: Lind et al. 2012 / Skillen et al. 2013
+    boundary->constrain(s);              // e.g. dummy_particles' penetration = clamp
     s.time += dt;
     ++s.step;
     dt_history.push_back(dt);
@@ -1450,6 +1451,9 @@ struct Simulation::Impl {
     j["mass"] = {{"initial", initial_mass}, {"final", mass}};
     j["escaped"] = {{"particles", escaped_particles_}, {"mass", escaped_mass_},
                     {"mass_fraction", initial_mass > 0 ? escaped_mass_ / initial_mass : 0.0}, {"first", escaped_log_}};
+    json bc = json::object();
+    for (const auto& [k, v] : boundary->counters()) bc[k] = std::isfinite(v) ? json(v) : json(nullptr);
+    j["boundary"] = bc;
     j["discretisation"] = {{"dx", s.dx}, {"h", s.h}, {"rho0", s.rho0}, {"support_radius", support}};
     j["steps"] = s.step;
     j["simulated_time"] = s.time;

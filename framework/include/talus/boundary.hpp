@@ -1,6 +1,7 @@
 #pragma once
 /// Boundary families: walls (dummy particles) and free-surface detection.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "talus/module.hpp"
@@ -39,6 +40,11 @@ class Boundary : public Module {
   /// them out and calls `set_pressure` after the solve.
   virtual bool pressure_in_ppe() const { return true; }
   virtual void set_pressure(State&) {}
+  /// Once per step, after the corrector's and the shifting's positions (the step's end state): constraints on the
+  /// material (e.g. impermeable walls). Default: nothing.
+  virtual void constrain(State&) {}
+  /// Counters for summary.json (its "boundary" object, name -> value), e.g. how often a guard acted. Default: none.
+  virtual std::vector<std::pair<std::string, double>> counters() const { return {}; }
 };
 
 class FreeSurface : public Module {
