@@ -91,6 +91,9 @@ def row_text(s):
     status = s["status"] if s["status"] != "failed" else "failed: " + s.get("reason", "")[:90].replace("|", "/")
     if esc.get("particles"):
         status += f", {esc['particles']} detached particle(s) removed ({100 * esc['mass_fraction']:.2f}% of the mass)"
+    clamps = s.get("boundary", {}).get("wall_clamps")
+    if clamps:  # dummy_particles' penetration = clamp acted: how often (particle-steps) and how deep, in spacings
+        status += f"; {int(clamps)} wall clamps (≤ {s['boundary'].get('wall_clamp_depth_max_dx', 0):.2f} dx)"
     return (f"| {s['particles']['material']} | {s['steps']} | {s['simulated_time']:.3f} | {w:.1f} | {status} |")
 
 
