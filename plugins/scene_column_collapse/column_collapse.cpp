@@ -97,6 +97,11 @@ Real ColumnCollapse::lube_runout(Real a) {
   return std::max(1.2 * a, 1.9 * std::cbrt(a * a));
 }
 
+std::pair<Real, Real> ColumnCollapse::lube_band(Real a) {
+  if (a <= 1.8 || a >= 2.8) return {0.85 * lube_runout(a), 1.15 * lube_runout(a)};
+  return {0.85 * 1.2 * a, 1.15 * 1.9 * std::cbrt(a * a)};
+}
+
 void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   const Real a = a_total_;  // the schedule's total
   long nx = resolution_;
@@ -362,6 +367,9 @@ void ColumnCollapse::results(const State& s, Columns& r, const std::filesystem::
   r.emplace_back("time_to_rest", time_to_rest_);
   r.emplace_back("lube_runout_normalised", lube_runout(a));
   r.emplace_back("runout_deviation_from_lube", (runout / d_i_) / lube_runout(a) - 1.0);
+  const auto [band_lo, band_hi] = lube_band(a);  // horizontal bed: the law's +-15%, the transition's band
+  r.emplace_back("lube_band_low_normalised", band_lo);
+  r.emplace_back("lube_band_high_normalised", band_hi);
   r.emplace_back("material_particles", static_cast<double>(s.particles.count(Kind::material)));
   // 1: a symmetric release run as the half x >= 0 (particle counts and mass are one side's); 0 otherwise
   r.emplace_back("half_domain", symmetric_ && !full_width_ ? 1.0 : 0.0);

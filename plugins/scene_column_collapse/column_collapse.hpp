@@ -1,4 +1,5 @@
 #pragma once
+#include <utility>
 /// Granular column collapse (He & Liang, "Application to collapses of granular columns"; Lube et al. 2005, 2011):
 /// a column of width d_i and height h_i held by a gate, released at t = 0 onto a bed inclined at theta; optionally
 /// released slowly, in parts (He & Liang, "Slowly Released Columns", Table 2).
@@ -48,7 +49,8 @@
 ///
 /// Results: aspect_ratio (a, the schedule's total), runout = d_inf - d_i, runout_normalised = runout/d_i,
 /// final_height (largest deposit height), time_to_rest (last stage), lube_runout_normalised (Lube et al. 2005 law at
-/// this a, horizontal bed), stages (started), min_spacing_at_placement (dx; NaN without additions), slope_angle theta_s
+/// this a, horizontal bed), lube_band_low/high_normalised (its +-15% band; in the transition 1.8 < a < 2.8 the
+/// band 0.85 x 1.2a to 1.15 x 1.9a^(2/3)), stages (started), min_spacing_at_placement (dx; NaN without additions), slope_angle theta_s
 /// [deg] (least-squares line of the deposit surface height against x over the bins with 10%..90% of the largest
 /// height, i.e. without the top plateau and the toe; symmetric full: mean of both flanks, also slope_angle_left/_right;
 /// symmetric half: the flank x >= 0, also slope_angle_right), half_domain (1: symmetric run as the half x >= 0),
@@ -81,6 +83,9 @@ class ColumnCollapse : public Scene {
   /// Lube et al. (2005) runout law for a horizontal bed: 1.2 a below a = 1.8, 1.9 a^(2/3) above 2.8, and the larger
   /// of the two in between (the fits bracket the data there).
   static Real lube_runout(Real a);
+  /// The Lube band a deposit of aspect ratio a is checked against, over d_i: +-15% of the law, and in the transition
+  /// 1.8 < a < 2.8, where neither fit holds, from 0.85 x 1.2a to 1.15 x 1.9a^(2/3) (the band of the issue for a = 2).
+  static std::pair<Real, Real> lube_band(Real a);
   /// Runout/d_i of a wedge of uniform slope theta_s [rad] holding a column of aspect ratio a (reference §2).
   static Real slow_release_runout(Real a, Real theta_s);
 

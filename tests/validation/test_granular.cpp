@@ -42,6 +42,8 @@ TEST(Collapse, MuIAtThePaperResolutionRunsOutInsideTheLubeBand) {
   const double lo = 0.85 * 1.2 * a, hi = 1.15 * 1.9 * std::cbrt(a * a);
   EXPECT_GT(mu.result("runout_normalised"), lo) << mu.dir;
   EXPECT_LT(mu.result("runout_normalised"), hi) << mu.dir;
+  EXPECT_NEAR(mu.result("lube_band_low_normalised"), lo, 1e-12);  // the band summary.json reports is this one
+  EXPECT_NEAR(mu.result("lube_band_high_normalised"), hi, 1e-12);
   EXPECT_LT(mu.result("final_height_normalised"), a);  // a = 2 is past the break: the deposit is lower than the column
   std::printf("[ info ] mu_i, 64 across: runout/d_i = %.3f (band %.3f-%.3f), h_inf/d_i = %.3f, t_rest = %.3f s, "
               "%d steps, wall %.1f s\n",
