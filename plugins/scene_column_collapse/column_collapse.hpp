@@ -1,5 +1,4 @@
 #pragma once
-#include <utility>
 /// Granular column collapse (He & Liang, "Application to collapses of granular columns"; Lube et al. 2005, 2011):
 /// a column of width d_i and height h_i held by a gate, released at t = 0 onto a bed inclined at theta; optionally
 /// released slowly, in parts (He & Liang, "Slowly Released Columns", Table 2).
@@ -62,6 +61,7 @@
 /// runout_normalised, final_height, particles) and deposit_profile_stage_K.csv for every stage that came to rest.
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "talus/params.hpp"
