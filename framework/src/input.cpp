@@ -69,6 +69,13 @@ static void apply_override(YAML::Node& root, const std::string& assignment, std:
     if (part.empty()) throw InputError("--set " + assignment + ": empty key component");
     parts.push_back(part);
   }
+  // Shorthand for the scene block (the issue's `--set column.height=0.4 --set bed.angle=15`): a first component that
+  // is no top-level block of the file but a key of its `scene` block is that scene key.
+  const YAML::Node& croot = root;
+  if (!croot[parts.front()] && croot["scene"] && croot["scene"].IsMap() && croot["scene"][parts.front()])
+    parts.insert(parts.begin(), "scene");
+  std::string full;
+  for (const auto& q : parts) full += (full.empty() ? "" : ".") + q;
   // Walk down, creating maps as needed. yaml-cpp nodes are handles, so assign through a vector of them.
   std::vector<YAML::Node> chain{root};
   for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
@@ -79,7 +86,7 @@ static void apply_override(YAML::Node& root, const std::string& assignment, std:
     chain.push_back(cur[parts[k]]);
   }
   chain.back()[parts.back()] = value;
-  overridden.insert(key);
+  overridden.insert(full);
 }
 
 SceneInput SceneInput::parse(const std::string& text, const std::string& name,

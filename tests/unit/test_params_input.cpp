@@ -91,6 +91,31 @@ TEST(Params, SetOverridesAndNamesCommandLine) {
   EXPECT_NE(error_of("rheology: {type: mu_i}\n", {"nonsense"}).find("expected key=value"), std::string::npos);
 }
 
+// A key of the file's scene block may be set without the `scene.` prefix (the issue's `--set column.height=0.4`); a
+// first component that is a top-level block, or that the scene block does not have, keeps its meaning.
+TEST(Params, SceneKeysMayOmitTheScenePrefix) {
+  SceneInput in = SceneInput::parse("scene: {type: x, column: {width: 0.083, height: 0.1663}}\n"
+                                    "rheology: {type: mu_i}\n",
+                                    "scene.yaml", {"column.height=0.4", "rheology.friction_angle=40"});
+  EXPECT_NO_THROW(in.check_top_level({"scene", "rheology"}));
+  const talus::Params scene = in.validate("scene", rheology_decl(), true);
+  EXPECT_DOUBLE_EQ(scene.real("column.height"), 0.4);
+  EXPECT_DOUBLE_EQ(scene.real("column.width"), 0.083);
+  EXPECT_DOUBLE_EQ(in.validate("rheology", rheology_decl(), true).real("friction_angle"), 40.0);
+  // an out-of-range value names the full key it was set as
+  SceneInput bad = SceneInput::parse("scene: {type: x, column: {width: 0.083, height: 0.1663}}\n", "scene.yaml",
+                                     {"column.height=-1"});
+  try {
+    bad.validate("scene", rheology_decl(), true);
+    ADD_FAILURE() << "a negative height was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--set scene.column.height"), std::string::npos) << e.what();
+  }
+  // not a key of the scene block: a top-level block, unknown here
+  SceneInput other = SceneInput::parse("scene: {type: x}\n", "scene.yaml", {"column.height=0.4"});
+  EXPECT_THROW(other.check_top_level({"scene"}), InputError);
+}
+
 TEST(Params, TablePassesThrough) {
   SceneInput in = SceneInput::parse(
       "rheology: {type: x, belos: {\"Convergence Tolerance\": 1.0e-8, \"Maximum Iterations\": 200, Verbose: false}}\n",
