@@ -210,7 +210,8 @@ void DummyParticles::build(const std::vector<WallSegment>& walls, State& s) {
 }
 
 /// penetration = clamp: every material particle whose centre lies behind the line of a fixed wall or symmetry plane
-/// (signed distance d = (x - a) . n > 0 along the normal into the solid, and its foot on the segment) is put back on
+/// (signed distance d = (x - a) . n > 0 along the normal into the solid, and its foot on the segment or on the dummy
+/// layers' reach beyond its ends, layers * dx, so that a particle behind a corner meets both walls) is put back on
 /// the line, x -= d n, and its velocity into the wall, (v . n) > 0, is removed (the walls are at rest; gates are not
 /// clamped). Runs at the end of every step (constrain), so frames and diagnostics never see a particle behind a wall.
 void DummyParticles::constrain(State& s) {
@@ -225,13 +226,15 @@ void DummyParticles::clamp_to_walls(State& s) {
     const Vec n = w.normal.normalized(), t = w.b - w.a;
     const Real len2 = t.squaredNorm();
     if (!(len2 > 0.0)) continue;
+    // the dummy layers reach layers * dx beyond the segment's ends (the corners): a foot there is behind this wall too
+    const Real reach = layers_ * s.dx / std::sqrt(len2);
     for (std::size_t i = 0; i < ps.size(); ++i) {
       if (!is_material(ps.kind[i])) continue;
       const Vec r = ps.x[i] - w.a;
       const Real d = r.dot(n);
       if (!(d > 0.0)) continue;
       const Real f = r.dot(t) / len2;  // foot of the particle on the segment, 0 ... 1
-      if (f < 0.0 || f > 1.0) continue;
+      if (f < -reach || f > 1.0 + reach) continue;
       ps.x[i] -= d * n;
       const Real vn = ps.v[i].dot(n);
       if (vn > 0.0) ps.v[i] -= vn * n;

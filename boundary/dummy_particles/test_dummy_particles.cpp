@@ -163,7 +163,8 @@ TEST(DummyParticles, WallLineFrictionPressureIsThePressureWhereTheMaterialTouche
 
 // penetration = clamp (the default): at the end of a step a material particle centre behind a fixed wall's line or a
 // symmetry plane is put back on the line and loses its velocity into the wall; one in front of the walls, one past
-// the end of a segment and one behind the gate are left alone (gates move and are not clamped).
+// the end of a segment (beyond the dummy layers' reach) and one behind the gate are left alone (gates move and are
+// not clamped); one behind the corner under the plane is clamped by both walls.
 TEST(DummyParticles, ClampPutsParticlesBehindAWallLineBackOnItAndRemovesTheirVelocityIntoIt) {
   auto b = make("boundary: {type: dummy_particles, layers: 3, slip: no_slip}");
   talus::State s = state();
@@ -175,7 +176,11 @@ TEST(DummyParticles, ClampPutsParticlesBehindAWallLineBackOnItAndRemovesTheirVel
   const std::size_t inside = ps.add(Vec(0.02, 0.03), Vec(0.1, -0.1), 1.0, 1600, Kind::material);
   const std::size_t past_end = ps.add(Vec(0.35, -0.004), Vec(0.0, -0.1), 1.0, 1600, Kind::material);
   const std::size_t behind_gate = ps.add(Vec(0.052, 0.05), Vec(0.1, 0.0), 1.0, 1600, Kind::material);
+  const std::size_t corner = ps.add(Vec(-0.001, -0.002), Vec(-0.1, -0.1), 1.0, 1600, Kind::material);
   b.constrain(s);
+  EXPECT_DOUBLE_EQ(ps.x[corner][0], 0.0);  // behind the plane and the bed, beyond both segments' ends: both clamp
+  EXPECT_DOUBLE_EQ(ps.x[corner][1], 0.0);
+  EXPECT_EQ(ps.v[corner], Vec::Zero());
   EXPECT_DOUBLE_EQ(ps.x[behind_bed][0], 0.02);
   EXPECT_DOUBLE_EQ(ps.x[behind_bed][1], 0.0);
   EXPECT_DOUBLE_EQ(ps.v[behind_bed][0], 0.3);  // tangential velocity kept
@@ -191,7 +196,7 @@ TEST(DummyParticles, ClampPutsParticlesBehindAWallLineBackOnItAndRemovesTheirVel
   const auto c = b.counters();
   ASSERT_EQ(c.size(), 2u);
   EXPECT_EQ(c[0].first, "wall_clamps");
-  EXPECT_EQ(c[0].second, 3.0);
+  EXPECT_EQ(c[0].second, 5.0);  // behind_bed, behind_plane, leaving, corner (twice)
   EXPECT_EQ(c[1].first, "wall_clamp_depth_max_dx");
   EXPECT_NEAR(c[1].second, 0.4, 1e-12);  // 4 mm behind the bed, dx = 1 cm
   // penetration = allow: nothing moves, no counters
