@@ -140,6 +140,7 @@ void DummyParticles::set_pressure(State& s) {
 
 void DummyParticles::build(const std::vector<WallSegment>& walls, State& s) {
   walls_ = walls;
+  clamp_dx_ = s.dx;
   for (const std::string& name : free_slip_walls_)
     if (std::none_of(walls.begin(), walls.end(), [&](const WallSegment& w) { return w.name == name; })) {
       std::string names;
@@ -220,7 +221,6 @@ void DummyParticles::constrain(State& s) {
 
 void DummyParticles::clamp_to_walls(State& s) {
   auto& ps = s.particles;
-  clamp_dx_ = s.dx;
   for (const auto& w : walls_) {
     if (w.gate) continue;
     const Vec n = w.normal.normalized(), t = w.b - w.a;

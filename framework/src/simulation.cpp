@@ -369,6 +369,8 @@ struct Simulation::Impl {
     solver = make<PressureSolver>("pressure_solver", "eigen");
     implicit_stress = stress_p.string("integration") == "implicit";
     surface_half_layer_ = stress_p.string("surface_pressure") == "half_layer";
+    remainder_explicit_ = stress_p.string("remainder") == "explicit";
+    remainder_transpose_ = stress_p.string("remainder") == "transpose";
     remove_escaped_ = sph_p.string("escape") == "remove_detached";
     surface_overburden_ = stress_p.string("surface_pressure") == "overburden";
     side_wall_width_ = stress_p.real("side_wall_width");
@@ -542,7 +544,7 @@ struct Simulation::Impl {
     const auto& P = s.pairs;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ps.size());
     // stress.remainder = transpose needs the velocity gradient itself (transpose_stress), not only its symmetric part
-    const bool keep = stress_p.string("remainder") == "transpose";
+    const bool keep = remainder_transpose_;
     if (keep) grad_v_.resize(ps.size());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < n; ++a) {
@@ -696,9 +698,9 @@ struct Simulation::Impl {
     }
     rhs_v.resize(n);
     morris_v.resize(n);
-    const bool remainder = stress_p.string("remainder") == "explicit";
+    const bool remainder = remainder_explicit_;
     if (remainder) detail::morris_viscous(s, shear_use, eps2, shear_v_, morris_v);
-    const bool transpose = stress_p.string("remainder") == "transpose";
+    const bool transpose = remainder_transpose_;
     if (transpose) transpose_stress(transpose_f_);
     // pressure_balanced: the lagged pressure gradient (difference form, as the corrector; pairs at x^n)
     const bool balanced = stress_p.string("implicit_forcing") == "pressure_balanced";
@@ -975,6 +977,7 @@ struct Simulation::Impl {
   }
   std::uint64_t ordering_counter_ = 1;
   bool surface_half_layer_ = true;
+  bool remainder_explicit_ = false, remainder_transpose_ = false;  ///< stress.remainder, read once at set-up
   bool surface_overburden_ = false;  // stress.surface_pressure = overburden: Dirichlet value in the PPE
   std::vector<std::pair<std::size_t, Real>> friction_saved_;
   bool per_pair_walls_ = false;
