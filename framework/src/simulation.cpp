@@ -329,7 +329,7 @@ struct Simulation::Impl {
   Real end_time = 0.0;
   std::map<std::string, std::size_t> dt_limit_count;
   std::vector<Real> dt_history;
-  Real last_dt_cfl = 0, last_dt_visc = 0, last_dt_force = 0;
+  Real last_dt_cfl = 0, last_dt_visc = 0, last_dt_force = 0, last_dt_rheology = 0;
   std::string last_limit;
   // pressure solves
   std::size_t ppe_solves = 0, ppe_nonconverged = 0;
@@ -386,6 +386,11 @@ struct Simulation::Impl {
       throw InputError("stress.pressure_iterations = " + std::to_string(pressure_iterations_) +
                        " couples the implicit viscous step with the projection; it needs stress.integration = "
                        "implicit (got " + stress_p.string("integration") + ")");
+    if (!rheology->stress_is_viscous() && implicit_stress && stress_p.string("remainder") != "explicit")
+      throw InputError("rheology '" + rheology->name() + "' carries a stress state (tau is not eta gamma_dot): "
+                       "stress.integration = implicit with stress.remainder = " + stress_p.string("remainder") +
+                       " would replace it by a viscosity; use stress.integration = explicit, or stress.remainder = "
+                       "explicit (eta is then the law's damping viscosity, solved implicitly)");
     surface_half_layer_ = stress_p.string("surface_pressure") == "half_layer";
     remainder_explicit_ = stress_p.string("remainder") == "explicit";
     remainder_transpose_ = stress_p.string("remainder") == "transpose";
@@ -562,8 +567,8 @@ struct Simulation::Impl {
     const auto& P = s.pairs;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ps.size());
     // stress.remainder = transpose needs the velocity gradient itself (transpose_stress), not only its symmetric part
-    const bool keep = remainder_transpose_;
-    if (keep) grad_v_.resize(ps.size());
+    const bool keep = remainder_transpose_ || s.velocity_gradient_wanted;
+    if (keep) s.velocity_gradient.resize(ps.size());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < n; ++a) {
       Mat g = Mat::Zero();
@@ -576,10 +581,9 @@ struct Simulation::Impl {
         }
       }
       ps.strain_rate[a] = g + g.transpose();
-      if (keep) grad_v_[a] = g;
+      if (keep) s.velocity_gradient[a] = g;
     }
   }
-  std::vector<Mat> grad_v_;  ///< (grad v)_ij = d v_i / d x_j of the last compute_strain_rate (remainder = transpose)
 
   /// The pressure particle i's friction is computed with: on free-surface particles (flags of the last projection)
   /// with stress.surface_pressure = half_layer at least the overburden of half a particle layer, rho0 |g| dx / 2,
@@ -630,6 +634,8 @@ struct Simulation::Impl {
     if (last_dt_cfl < dt) dt = last_dt_cfl, last_limit = "cfl";
     if (last_dt_visc < dt) dt = last_dt_visc, last_limit = "viscous";
     if (last_dt_force < dt) dt = last_dt_force, last_limit = "force";
+    last_dt_rheology = rheology->max_time_step(s);  // the law's own limit (infinity for most)
+    if (last_dt_rheology < dt) dt = last_dt_rheology, last_limit = "rheology";
     if (s.time + dt > end_time && end_time > s.time) {
       dt = end_time - s.time;
       if (dt < 1e-12) dt = 1e-12;
@@ -638,8 +644,8 @@ struct Simulation::Impl {
     if (dt < time_p.real("dt_min"))
       throw RunError("time step " + fmt(dt) + " s fell below time.dt_min = " + fmt(time_p.real("dt_min")) +
                      " s (limits: cfl " + fmt(last_dt_cfl) + " s, viscous " + fmt(last_dt_visc) + " s, force " +
-                     fmt(last_dt_force) + " s; max speed " + fmt(vmax) + " m/s, max effective viscosity " +
-                     fmt(etamax) + " Pa s)" +
+                     fmt(last_dt_force) + " s, rheology " + fmt(last_dt_rheology) + " s; max speed " + fmt(vmax) +
+                     " m/s, max effective viscosity " + fmt(etamax) + " Pa s)" +
                      (last_limit == "viscous" ? "; the explicit viscous limit binds: use stress.integration=implicit"
                                               : ""));
     ++dt_limit_count[last_limit];
@@ -780,7 +786,7 @@ struct Simulation::Impl {
   }
 
   /// stress.remainder = transpose: out_a = div(eta (grad v)^T)_a / rho_a for material particles, with the velocity
-  /// gradient of the step's strain rate (grad_v_, eq. 23 before symmetrisation; the pairs and corrected gradients are
+  /// gradient of the step's strain rate (s.velocity_gradient, eq. 23 before symmetrisation; the pairs and corrected gradients are
   /// still those it used) and the rheology's eta. div(eta gamma_dot) = div(eta grad v) + div(eta (grad v)^T); the
   /// implicit Morris operator is the first term, this is the second (for constant eta and div v = 0 it vanishes).
   /// T = eta (grad v)^T; div T by the difference form sum_b V_b (T_b - T_a) gradW_c (exact for linear T).
@@ -791,7 +797,7 @@ struct Simulation::Impl {
     transpose_T_.resize(ps.size());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < n; ++a)
-      transpose_T_[a] = shear_use[a] ? Mat(ps.eta[a] * grad_v_[a].transpose()) : Mat(Mat::Zero());
+      transpose_T_[a] = shear_use[a] ? Mat(ps.eta[a] * s.velocity_gradient[a].transpose()) : Mat(Mat::Zero());
     out.assign(ps.size(), Vec::Zero());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < n; ++a) {

@@ -1,6 +1,7 @@
 #pragma once
 /// Rheology family: deviatoric stress from the shear-rate tensor (eq. 23) and pressure, for all particles in one call.
 #include <cmath>
+#include <limits>
 
 #include "talus/module.hpp"
 #include "talus/state.hpp"
@@ -15,6 +16,14 @@ class Rheology : public Module {
   /// Write particles.tau (deviatoric stress [Pa]) and particles.eta (effective viscosity, tau = eta * gamma_dot
   /// [Pa s]) for every particle from particles.strain_rate, particles.p and particles.rho. Called once per step.
   virtual void stress(State& state) = 0;
+  /// The law's own stability limit on the next time step [s] (e.g. an elastic shear wave crossing a smoothing
+  /// length), consulted once per step with the other limits; infinity for laws that have none (the default).
+  virtual Real max_time_step(const State&) const { return std::numeric_limits<Real>::infinity(); }
+  /// True (the default) when tau = eta gamma_dot is a generalised-Newtonian viscosity, which the implicit stress
+  /// step may take as the operator div(eta grad v). False for laws whose tau is a stress state (elastic, with
+  /// memory), which only eq. 14 itself carries: stress.integration = explicit, or implicit with remainder = explicit
+  /// (then eta is only the law's damping viscosity, solved implicitly); the run refuses other settings.
+  virtual bool stress_is_viscous() const { return true; }
 };
 
 /// Helper for laws that are a point function of (strain rate, pressure, density): write the law once as

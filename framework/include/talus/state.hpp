@@ -16,6 +16,13 @@ struct State {
   Real time = 0.0;  ///< simulated time [s]
   Real dt = 0.0;    ///< current time step [s]
   std::size_t step = 0;
+  /// Velocity gradient (grad v)_ij = d v_i / d x_j of every particle at x^n, v^n (eq. 23 before symmetrisation,
+  /// corrected gradients, the walls' shear velocity), filled each step before the rheology is called when
+  /// velocity_gradient_wanted is set (a module sets it in setup(), e.g. a law that needs the spin for an objective
+  /// stress rate) or the framework needs it itself (stress.remainder = transpose). Recomputed after every re-sort:
+  /// not a particle field, not carried between steps.
+  bool velocity_gradient_wanted = false;
+  std::vector<Mat> velocity_gradient;
 };
 
 }  // namespace talus
