@@ -22,31 +22,12 @@ namespace {
 
 /// median over the material particles off the free surface of p / (rho g (h - y)), from the run's last CSV frame
 double median_overburden_ratio(const talus::validation::Run& r, double h, double rho, double g) {
-  std::vector<std::filesystem::path> frames;
-  for (const auto& e : std::filesystem::directory_iterator(r.dir / "frames"))
-    if (e.path().extension() == ".csv") frames.push_back(e.path());
-  if (frames.empty()) return std::nan("");
-  std::sort(frames.begin(), frames.end());
-  std::ifstream in(frames.back());
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
-  auto col = [&](const std::string& n) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
-  };
-  const std::size_t ik = col("kind"), iy = col("y"), ip = col("p"), ifs = col("free_surface");
+  const auto f = talus::validation::last_csv_frame(r);
+  if (!f.count("p")) return std::nan("");
+  const auto &kind = f.at("kind"), &y = f.at("y"), &p = f.at("p"), &fs = f.at("free_surface");
   std::vector<double> ratio;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::vector<double> v;
-    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
-    if (v.size() < names.size() || v[ik] != 0 || v[ifs] != 0) continue;
-    ratio.push_back(v[ip] / (rho * g * (h - v[iy])));
-  }
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (kind[i] == 0 && fs[i] == 0) ratio.push_back(p[i] / (rho * g * (h - y[i])));
   if (ratio.empty()) return std::nan("");
   std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
   return ratio[ratio.size() / 2];

@@ -28,34 +28,14 @@ TEST(ElastoPlasticLayer, BelowTheFrictionAngleItStandsStillWithItsWeightInThePre
   const auto r = run_example("examples/validation/elastoplastic_layer.yaml", {"scene.angle=25"}, "ep_layer_25");
   ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
   ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
-  // pressure and yield over the interior of the last frame
-  std::vector<std::filesystem::path> frames;
-  for (const auto& e : std::filesystem::directory_iterator(r.dir / "frames"))
-    if (e.path().extension() == ".csv") frames.push_back(e.path());
-  ASSERT_FALSE(frames.empty());
-  std::sort(frames.begin(), frames.end());
-  std::ifstream in(frames.back());
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
-  auto col = [&](const std::string& n) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
-  };
-  const std::size_t ik = col("kind"), iy = col("y"), ip = col("p"), ifs = col("free_surface");
-  ASSERT_LT(ifs, names.size());
+  // pressure over the interior of the last frame
+  const auto f = talus::validation::last_csv_frame(r);
+  ASSERT_TRUE(f.count("p") && f.count("free_surface")) << "no CSV frame in " << r.dir;
+  const auto &kind = f.at("kind"), &y = f.at("y"), &p = f.at("p"), &fs = f.at("free_surface");
   std::vector<double> ratio;
   const double theta = 25.0 * kDeg;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::vector<double> v;
-    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
-    if (v.size() < names.size() || v[ik] != 0 || v[ifs] != 0) continue;
-    ratio.push_back(v[ip] / (kRho * kG * std::cos(theta) * (kDepth - v[iy])));
-  }
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (kind[i] == 0 && fs[i] == 0) ratio.push_back(p[i] / (kRho * kG * std::cos(theta) * (kDepth - y[i])));
   ASSERT_GT(ratio.size(), 50u);
   std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
   const double median = ratio[ratio.size() / 2];

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -64,6 +65,33 @@ inline Run run_example(const std::string& scene, const std::vector<std::string>&
     for (std::string c; std::getline(ss, c, ',') && k < names.size(); ++k) r.diagnostics[names[k]].push_back(std::stod(c));
   }
   return r;
+}
+
+/// The particles of the run's last CSV frame (output.csv_frames = true) as columns by header name; empty without one.
+inline std::map<std::string, std::vector<double>> last_csv_frame(const Run& r) {
+  std::map<std::string, std::vector<double>> cols;
+  std::vector<fs::path> frames;
+  if (!fs::exists(r.dir / "frames")) return cols;
+  for (const auto& e : fs::directory_iterator(r.dir / "frames"))
+    if (e.path().extension() == ".csv") frames.push_back(e.path());
+  if (frames.empty()) return cols;
+  std::sort(frames.begin(), frames.end());
+  std::ifstream in(frames.back());
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+  }
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> v;
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+    if (v.size() < names.size()) continue;
+    for (std::size_t k = 0; k < names.size(); ++k) cols[names[k]].push_back(v[k]);
+  }
+  return cols;
 }
 
 inline void remove_run(const Run& r) {
