@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <Eigen/LU>  // 2x2 determinant and inverse (shifting)
+#include <Eigen/QR>  // least squares of the Anderson mixing (stress.pressure_anderson_depth)
 
 #include <algorithm>
 #include <chrono>
@@ -174,9 +175,27 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
                "gravity impulse before the projection and, where eta is large, holds part of the weight by shear: a "
                "resting deposit's pressure carries 52-75% of its weight and its interior sits at yield and creeps "
                "(docs/granular.md, the creep of the deposits). Each iteration costs one viscous and one pressure solve. "
-               "Measured: it converges slowly where eta is large (a horizontal layer at rest: pressure 0.44 / 0.67 / "
-               "0.76 of its overburden at 0 / 2 / 8 iterations); 4 iterations remove the time-step dependence of a "
-               "collapse but not the creep of its deposit (docs/granular.md, the coupled step)")
+               "Measured on a horizontal layer at rest (pressure / overburden; 0.44 split): with the defaults below "
+               "(incremental form, viscous term 1, Anderson depth 8) 0.74 / 0.75 / 0.86 / 0.98 / 0.99 at 1 / 2 / 4 / "
+               "8 / 16 iterations; session 13's plain sweeps (form full, viscous term 0, depth 0) 0.67 / 0.76 at 2 / 8 "
+               "(docs/granular.md, the coupled step)")
+      .choice("pressure_iteration_form", "incremental", {"incremental", "full"},
+              "stress.pressure_iterations > 0, the pressure equation of each iteration: incremental: for the change "
+              "of pressure, source div(v')/dt + L p^k (v' = v* - dt grad p^k / rho), so that at the fixed point div v' "
+              "is what the source asks whatever the mismatch between eq. 19's L and the divergence of the corrector's "
+              "gradient; full: the split step's equation again with the re-solved v* (session 13)")
+      .real("pressure_iteration_viscous_term", 1.0, "-", Range::closed(0.0, 4.0),
+            "stress.pressure_iterations > 0: factor c of the viscous part of the pressure update, p -= c eta div(v') "
+            "after each re-solved pressure equation (v' the viscous solve's velocity with the step's pressure "
+            "gradient taken off; Cahouet & Chabard 1988, the inverse Schur complement of the unsteady Stokes step "
+            "~ (rho / dt) L^-1 + eta). The pressure equation alone corrects only the inertial part, and where eta "
+            "is large (a resting deposit) the iterations then stall; 0 = the pressure equation alone. It vanishes "
+            "at the fixed point (div v' = 0)")
+      .integer("pressure_anderson_depth", 8, Range::closed(0, 8),
+               "stress.pressure_iterations > 1: Anderson acceleration of the coupling iterations (Walker & Ni 2011, "
+               "SIAM J. Numer. Anal. 49:1715; for a linear fixed-point map it is GMRES on it): each sweep's pressure is "
+               "replaced by the combination of the last m + 1 sweeps that minimises the change they make (least "
+               "squares over the material particles), except after the last sweep. 0 = plain sweeps")
       .real("solver_tolerance", 1e-6, "-", Range::open(0.0, 1.0),
             "implicit only: relative residual at which the viscous solve stops (replaces the pressure solver's "
             "tolerance for that solve; the pressure solve keeps its own). 1e-6 against 1e-8: 25% fewer iterations, the "
@@ -382,6 +401,9 @@ struct Simulation::Impl {
     implicit_stress = stress_p.string("integration") == "implicit";
     pressure_iterations_ = static_cast<int>(stress_p.integer("pressure_iterations"));
     symmetric_pressure_gradient_ = sph_p.string("pressure_gradient") == "symmetric";
+    anderson_depth_ = static_cast<int>(stress_p.integer("pressure_anderson_depth"));
+    incremental_iterations_ = stress_p.string("pressure_iteration_form") == "incremental";
+    viscous_term_ = stress_p.real("pressure_iteration_viscous_term");
     if (pressure_iterations_ > 0 && !implicit_stress)
       throw InputError("stress.pressure_iterations = " + std::to_string(pressure_iterations_) +
                        " couples the implicit viscous step with the projection; it needs stress.integration = "
@@ -861,9 +883,14 @@ struct Simulation::Impl {
     per_pair_walls_ = !walls_in_ppe && ps.has_vector("wall_normal");
     if (per_pair_walls_) wall_extension(dt);
     const bool per_pair = per_pair_walls_;
+    const bool incremental = increment_;
+    if (incremental && per_pair)
+      throw InputError("stress.pressure_iterations needs walls whose pressure is a particle value; boundary.pressure = "
+                       "neumann_pairwise keeps a wall pressure per pair");
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < nn; ++a) {
       Real diag = 0.0, known = 0.0, div = 0.0, wall_source = 0.0, wall_c = 0.0, wall_cdp = 0.0;
+      Real lap_old = 0.0;  // incremental: (L p^k)_a = -sum_b c_ab (p_b - p_a), the matrix's own operator on p^k
       Vec k = Vec::Zero(), grad_p = Vec::Zero();  // first moment sum_b c_ab x_ab and lagged grad p (first_order)
       Vec s_a = Vec::Zero();                      // sum_b V_b gradW_c_ab: how grad p_a depends on p_a itself
       for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
@@ -892,8 +919,15 @@ struct Simulation::Impl {
         }
         // walls with known (extrapolated) pressure carry the no-penetration condition in that pressure; they do not
         // enter the divergence (v_b = v_a), or the wall would be counted twice
-        if (walls_in_ppe || is_material(ps.kind[b]))
-          div += (ps.m[b] / ps.rho[b]) * (ps.v[b] - ps.v[a]).dot(P.gradW_c[q]);
+        if (incremental) lap_old -= c * (ps.p[b] - ps.p[a]);
+        if (walls_in_ppe || is_material(ps.kind[b])) {
+          if (incremental) {  // div(v'), v' = v* - dt grad p^k / rho (gp_ is 0 on wall particles)
+            const Vec vb = is_material(ps.kind[b]) ? Vec(ps.v[b] - dt * gp_[b]) : ps.v[b];
+            div += (ps.m[b] / ps.rho[b]) * (vb - (ps.v[a] - dt * gp_[a])).dot(P.gradW_c[q]);
+          } else {
+            div += (ps.m[b] / ps.rho[b]) * (ps.v[b] - ps.v[a]).dot(P.gradW_c[q]);
+          }
+        }
       }
       if (wall_c != 0.0) {
         // Implicit (flux) form: c (p_a - p_w|a) = -c dp_aw, the exact Neumann condition; it leaves a row whose support
@@ -924,6 +958,8 @@ struct Simulation::Impl {
         // projection.source: A p = -S, S = div(v*)/dt (divergence, mixed) - alpha eps_a/dt^2 (density_invariant,
         // mixed); the density term is applied to material rows only (a wall particle's support is cut by the wall)
         Real source = source_divergence_ ? div / dt : 0.0;
+        // incremental: L p^{k+1} - corr(p^k) = S(v') + L p^k - corr(p^k), i.e. L (p^{k+1} - p^k) = S(v')
+        if (incremental) source += lap_old - correction;
         if (source_density_ && is_material(ps.kind[a]))
           source -= density_alpha_ * corrected_density_error(static_cast<std::size_t>(a)) / (dt * dt);
         rhs[a] = -source - known - correction - wall_source;
@@ -1154,12 +1190,69 @@ struct Simulation::Impl {
     if (side_wall_width_ > 0.0) side_wall_friction(dt);
     for (std::size_t a = 0; a < n; ++a)
       if (is_material(ps.kind[a])) ps.v[a] = vstar[a];
+    // The pressure equation of the iteration solves for the change of pressure (incremental form): its source is
+    // div(v')/dt (+ the density term) + L p^k, v' = v* - dt grad p^k / rho, so that at the fixed point div v' is
+    // what the source asks (0, or the density term's) whatever the mismatch between eq. 19's L and the divergence of
+    // the corrector's gradient. The viscous part of the Schur complement (Cahouet & Chabard 1988: S^-1 ~ (rho/dt)
+    // L^-1 + eta) then moves the pressure by -c eta div(v') as well, where the viscosity dominates; it vanishes at the
+    // fixed point.
+    increment_ = incremental_iterations_;
     assemble_pressure_equation(dt);
+    increment_ = false;
     solve_pressure();
+    const Real c_eta = viscous_term_;
+    if (c_eta > 0.0)
+      for (std::size_t a = 0; a < n; ++a)
+        if (is_material(ps.kind[a]) && unknown_[a]) {
+          ps.p[a] -= c_eta * ps.eta[a] * divergence[a];
+          if (no_tension_ && ps.p[a] < 0.0) ps.p[a] = 0.0;
+        }
   }
+  bool increment_ = false;  // couple_pressure's assembly: the incremental source
+  bool incremental_iterations_ = true;  // stress.pressure_iteration_form = incremental, read once at set-up
+  Real viscous_term_ = 1.0;             // stress.pressure_iteration_viscous_term, read once at set-up
+
   std::vector<Vec> gp_, rhs_base_;
   int pressure_iterations_ = 0;               // stress.pressure_iterations (implicit stress only)
   bool symmetric_pressure_gradient_ = false;  // sph.pressure_gradient = symmetric (eq. 16), read once at set-up
+
+  /// stress.pressure_anderson_depth = m: Anderson mixing (type II) of the coupling sweeps x -> G(x) on the material
+  /// pressures. f_k = G(x_k) - x_k; with the differences dF, dG of the last m pairs (f, G), gamma = argmin
+  /// |f_k - dF gamma| and x_{k+1} = G(x_k) - dG gamma. The last sweep is kept as it is, so that the corrector's v* and p
+  /// belong to one sweep.
+  void anderson_mix(int k, bool last) {
+    auto& ps = s.particles;
+    const std::size_t n = ps.size();
+    if (k == 0) anderson_f_.clear(), anderson_g_.clear();
+    Eigen::VectorXd f(static_cast<Eigen::Index>(n)), g(static_cast<Eigen::Index>(n));
+    for (std::size_t a = 0; a < n; ++a) {
+      const bool use = is_material(ps.kind[a]) && unknown_[a];
+      g[static_cast<Eigen::Index>(a)] = use ? ps.p[a] : 0.0;
+      f[static_cast<Eigen::Index>(a)] = use ? ps.p[a] - p_in_[a] : 0.0;
+    }
+    anderson_f_.push_back(f);
+    anderson_g_.push_back(g);
+    if (anderson_f_.size() > static_cast<std::size_t>(anderson_depth_) + 1)
+      anderson_f_.erase(anderson_f_.begin()), anderson_g_.erase(anderson_g_.begin());
+    const Eigen::Index m = static_cast<Eigen::Index>(anderson_f_.size()) - 1;
+    if (last || m == 0) return;
+    Eigen::MatrixXd dF(static_cast<Eigen::Index>(n), m), dG(static_cast<Eigen::Index>(n), m);
+    for (Eigen::Index j = 0; j < m; ++j) {
+      dF.col(j) = anderson_f_[j + 1] - anderson_f_[j];
+      dG.col(j) = anderson_g_[j + 1] - anderson_g_[j];
+    }
+    const Eigen::VectorXd gamma = dF.colPivHouseholderQr().solve(f);
+    if (!gamma.allFinite()) return;
+    const Eigen::VectorXd x = g - dG * gamma;
+    for (std::size_t a = 0; a < n; ++a) {
+      if (!(is_material(ps.kind[a]) && unknown_[a])) continue;
+      ps.p[a] = x[static_cast<Eigen::Index>(a)];
+      if (no_tension_ && ps.p[a] < 0.0) ps.p[a] = 0.0;
+    }
+  }
+  std::vector<Real> p_in_;
+  std::vector<Eigen::VectorXd> anderson_f_, anderson_g_;
+  int anderson_depth_ = 0;  // stress.pressure_anderson_depth
 
   /// projection.density_correction = position: the second projection of Hu & Adams (2007), on positions only.
   /// With the pairs, kernel and summation density at x* (those of the PPE just solved): A_psi psi = alpha eps_a / dt^2
@@ -1418,7 +1511,11 @@ struct Simulation::Impl {
     }
     assemble_pressure_equation(dt);      // eqs. 17-19
     solve_pressure();
-    for (int k = 0; k < pressure_iterations_; ++k) couple_pressure(dt);  // optional: stress.pressure_iterations
+    for (int k = 0; k < pressure_iterations_; ++k) {  // optional: stress.pressure_iterations
+      if (anderson_depth_ > 0) p_in_ = s.particles.p;
+      couple_pressure(dt);
+      if (anderson_depth_ > 0) anderson_mix(k, k + 1 == pressure_iterations_);
+    }
     correct(dt);                         // eqs. 15-16, 20-21
     correct_density_by_position(dt);     // optional: projection.density_correction = position
     shift_particles(dt);                 // optional: Lind et al. 2012 / Skillen et al. 2013

@@ -4,9 +4,10 @@
 // eta = mu p / lambda is large, holds part of the weight by the viscous stress of that intermediate velocity; the
 // coupled step (stress.pressure_iterations = K) re-solves both with the step's own pressure gradient, and its fixed
 // point is the static state. So, on a horizontal layer at rest, the pressure must move toward the overburden as K
-// grows: the interior median of p / rho g (h - y) strictly increasing from K = 0 to 2 to 8 and not above 1 + 2%
-// (the hydrostatic water column's base error is 1.25%, docs/verification.md). docs/granular.md, the creep of the
-// deposits.
+// grows: the interior median of p / rho g (h - y) strictly increasing from K = 0 to 2 to 16 and not above 1 + 2%
+// (the hydrostatic water column's base error is 1.25%, docs/verification.md), and with the accelerated iterations
+// (incremental form, Cahouet-Chabard viscous term, Anderson mixing: the defaults) converged at K = 16 to within
+// those 2%. docs/granular.md, the creep of the deposits and the coupled step.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -37,7 +38,7 @@ double median_overburden_ratio(const talus::validation::Run& r, double h, double
 
 TEST(CoupledStep, ResolvedPressureOfALayerAtRestMovesTowardItsOverburden) {
   double previous = -1.0;
-  for (const int k : {0, 2, 8}) {
+  for (const int k : {0, 2, 16}) {
     const auto r = run_example("examples/validation/bagnold_layer.yaml",
                                {"scene.angle=0", "scene.resolution=10", "scene.end_time=0.3",
                                 "output.csv_frames=true", "output.interval=0.3",
@@ -49,6 +50,9 @@ TEST(CoupledStep, ResolvedPressureOfALayerAtRestMovesTowardItsOverburden) {
     ASSERT_TRUE(std::isfinite(ratio)) << "no CSV frame in " << r.dir;
     EXPECT_GT(ratio, previous) << "K = " << k << ": the pressure does not move toward the overburden";
     EXPECT_LT(ratio, 1.02) << "K = " << k;
+    if (k == 16) {
+      EXPECT_GT(ratio, 0.98) << "K = 16: the coupled step has not converged to the static state";
+    }
     RecordProperty("overburden_ratio_K" + std::to_string(k), std::to_string(ratio));
     // the iterations ran: one viscous and one pressure solve more per step and iteration
     const double steps = r.summary["steps"].get<double>();
