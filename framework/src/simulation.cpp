@@ -808,8 +808,8 @@ struct Simulation::Impl {
   }
 
   /// stress.remainder = transpose: out_a = div(eta (grad v)^T)_a / rho_a for material particles, with the velocity
-  /// gradient of the step's strain rate (s.velocity_gradient, eq. 23 before symmetrisation; the pairs and corrected gradients are
-  /// still those it used) and the rheology's eta. div(eta gamma_dot) = div(eta grad v) + div(eta (grad v)^T); the
+  /// gradient of the step's strain rate (s.velocity_gradient, eq. 23 before symmetrisation; the pairs and corrected
+  /// gradients are still those it used) and the rheology's eta. div(eta gamma_dot) = div(eta grad v) + div(eta (grad v)^T); the
   /// implicit Morris operator is the first term, this is the second (for constant eta and div v = 0 it vanishes).
   /// T = eta (grad v)^T; div T by the difference form sum_b V_b (T_b - T_a) gradW_c (exact for linear T).
   void transpose_stress(std::vector<Vec>& out) {
@@ -885,8 +885,9 @@ struct Simulation::Impl {
     const bool per_pair = per_pair_walls_;
     const bool incremental = increment_;
     if (incremental && per_pair)
-      throw InputError("stress.pressure_iterations needs walls whose pressure is a particle value; boundary.pressure = "
-                       "neumann_pairwise keeps a wall pressure per pair");
+      throw InputError("stress.pressure_iterations with stress.pressure_iteration_form = incremental needs walls whose "
+                       "pressure is a particle value; boundary.pressure = neumann_pairwise keeps a wall pressure per "
+                       "pair (use stress.pressure_iteration_form = full, or another boundary.pressure)");
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < nn; ++a) {
       Real diag = 0.0, known = 0.0, div = 0.0, wall_source = 0.0, wall_c = 0.0, wall_cdp = 0.0;
