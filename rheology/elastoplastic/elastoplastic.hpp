@@ -63,6 +63,13 @@ struct ElastoPlasticLaw {
     Mat s;
     bool yielded;
   };
+  /// Radial return of a deviatoric stress onto |t| <= mu_s p (zero at p <= 0 or NaN); yielded when it acted.
+  Result cap(const Mat& t, Real p) const {
+    const Real Y = p > 0.0 ? mu_s * p : 0.0;  // no strength in tension (also p = NaN -> 0)
+    const Real n = norm2(t);
+    if (n > Y) return {n > 0.0 && Y > 0.0 ? Mat(t * (Y / n)) : Mat(Mat::Zero()), true};
+    return {t, false};
+  }
   Result update(const Mat& s, const Mat& L, Real dt, Real p) const {
     const Mat gd = L + L.transpose();
     const Mat W = 0.5 * (L - L.transpose());
@@ -71,10 +78,7 @@ struct ElastoPlasticLaw {
     Mat t = s + dt * (shear_modulus * dev + W * s - s * W);
     t = 0.5 * (t + t.transpose());  // rounding only: both terms are symmetric
     t.diagonal().array() -= 0.5 * t.trace();
-    const Real Y = p > 0.0 ? mu_s * p : 0.0;  // no strength in tension (also p = NaN -> 0)
-    const Real n = norm2(t);
-    if (n > Y) return {n > 0.0 && Y > 0.0 ? Mat(t * (Y / n)) : Mat(Mat::Zero()), true};
-    return {t, false};
+    return cap(t, p);
   }
 };
 
@@ -132,10 +136,7 @@ class ElastoPlastic : public Rheology {
       nxx[i] = r.s(0, 0), nxy[i] = r.s(0, 1);
       Mat dev = ps.strain_rate[i];
       dev.diagonal().array() -= 0.5 * dev.trace();
-      Mat tau = r.s + damping_ * dev;
-      const Real Y = ps.p[i] > 0.0 ? law_.mu_s * ps.p[i] : 0.0, nt = norm2(tau);
-      if (nt > Y) tau = nt > 0.0 && Y > 0.0 ? Mat(tau * (Y / nt)) : Mat(Mat::Zero());
-      ps.tau[i] = tau;
+      ps.tau[i] = law_.cap(r.s + damping_ * dev, ps.p[i]).s;  // the damper capped with the stress
       ps.eta[i] = damping_;
       if (mu_eff) mu_eff[i] = ps.p[i] > 0.0 ? norm2(ps.tau[i]) / ps.p[i] : 0.0;
       if (yielded) yielded[i] = r.yielded && norm2(r.s) > 0.0 ? 1.0 : 0.0;

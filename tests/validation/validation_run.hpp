@@ -39,6 +39,24 @@ inline bool has_plugin(const std::string& name) {
   return std::filesystem::exists(std::filesystem::path(TALUS_PLUGIN_DIR) / (name + ".so"));
 }
 
+/// A CSV file with a header row as columns by header name (each row's values appended to the columns in order).
+inline std::map<std::string, std::vector<double>> read_csv_columns(const fs::path& path) {
+  std::map<std::string, std::vector<double>> cols;
+  std::ifstream csv(path);
+  std::string line;
+  std::vector<std::string> names;
+  if (std::getline(csv, line)) {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+  }
+  while (std::getline(csv, line)) {
+    std::stringstream ss(line);
+    std::size_t k = 0;
+    for (std::string c; std::getline(ss, c, ',') && k < names.size(); ++k) cols[names[k]].push_back(std::stod(c));
+  }
+  return cols;
+}
+
 inline Run run_example(const std::string& scene, const std::vector<std::string>& sets, const std::string& name,
                        int threads = 1) {
   Run r;
@@ -52,46 +70,19 @@ inline Run run_example(const std::string& scene, const std::vector<std::string>&
   r.exit_code = std::system(cmd.c_str());
   std::ifstream in(r.dir / "summary.json");
   if (in) r.summary = nlohmann::json::parse(in);
-  std::ifstream csv(r.dir / "diagnostics.csv");
-  std::string line;
-  std::vector<std::string> names;
-  if (std::getline(csv, line)) {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
-  while (std::getline(csv, line)) {
-    std::stringstream ss(line);
-    std::size_t k = 0;
-    for (std::string c; std::getline(ss, c, ',') && k < names.size(); ++k) r.diagnostics[names[k]].push_back(std::stod(c));
-  }
+  r.diagnostics = read_csv_columns(r.dir / "diagnostics.csv");
   return r;
 }
 
 /// The particles of the run's last CSV frame (output.csv_frames = true) as columns by header name; empty without one.
 inline std::map<std::string, std::vector<double>> last_csv_frame(const Run& r) {
-  std::map<std::string, std::vector<double>> cols;
   std::vector<fs::path> frames;
-  if (!fs::exists(r.dir / "frames")) return cols;
+  if (!fs::exists(r.dir / "frames")) return {};
   for (const auto& e : fs::directory_iterator(r.dir / "frames"))
     if (e.path().extension() == ".csv") frames.push_back(e.path());
-  if (frames.empty()) return cols;
+  if (frames.empty()) return {};
   std::sort(frames.begin(), frames.end());
-  std::ifstream in(frames.back());
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::vector<double> v;
-    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
-    if (v.size() < names.size()) continue;
-    for (std::size_t k = 0; k < names.size(); ++k) cols[names[k]].push_back(v[k]);
-  }
-  return cols;
+  return read_csv_columns(frames.back());
 }
 
 inline void remove_run(const Run& r) {
