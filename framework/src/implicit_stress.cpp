@@ -39,7 +39,8 @@ ImplicitStressStats implicit_viscous_solve(const State& s, std::span<const std::
                                            std::span<const std::size_t> diag_slot, SparseSystem& M,
                                            PressureSolver& solver, std::span<const Vec> rhs_velocity,
                                            std::span<const Vec> known_velocity, std::span<Vec> vstar,
-                                           std::vector<Real>& rhs, std::vector<Real>& x) {
+                                           std::vector<Real>& rhs, std::vector<Real>& x,
+                                           const std::function<void(SparseSystem&)>& stamp_values) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& ps = s.particles;
   const auto& P = s.pairs;
@@ -62,6 +63,7 @@ ImplicitStressStats implicit_viscous_solve(const State& s, std::span<const std::
     }
     M.val[diag_slot[a]] = diag;
   }
+  stamp_values(M);
   ImplicitStressStats st;
   // both components at once (one preconditioner set-up; a solver may run them concurrently)
   rhs.resize(kDim * n);

@@ -11,6 +11,7 @@
 // with eta_ab = (eta_a + eta_b)/2 and m_ab = (m_a + m_b)/2 (symmetric, so the matrix is SPD and the pressure-solver
 // plug-ins solve it, once per velocity component). Boundary particles that take part in the shear sums (no-slip
 // walls) enter with their known velocity; free-slip walls do not enter.
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -35,11 +36,13 @@ void morris_viscous(const State& s, std::span<const std::uint8_t> use, Real eps2
 /// and diagonals to value slots. The matrix values are written into `M` (same pattern as the pressure matrix).
 /// `known_velocity`: the velocity boundary particles show in the viscous sums (their wall velocity, or a mirrored
 /// no-slip velocity when a module provides one; see Simulation's shear velocities); only its boundary entries are read.
+/// `stamp_values(M)` is called once the values are written, to set M.values_id (detail::ValuesStamp).
 ImplicitStressStats implicit_viscous_solve(const State& s, std::span<const std::uint8_t> use, Real eps2, Real dt,
                                            std::span<const std::size_t> pair_slot,
                                            std::span<const std::size_t> diag_slot, SparseSystem& M,
                                            PressureSolver& solver, std::span<const Vec> rhs_velocity,
                                            std::span<const Vec> known_velocity, std::span<Vec> vstar,
-                                           std::vector<Real>& work_b, std::vector<Real>& work_x);
+                                           std::vector<Real>& work_b, std::vector<Real>& work_x,
+                                           const std::function<void(SparseSystem&)>& stamp_values);
 
 }  // namespace talus::detail

@@ -28,6 +28,7 @@
 #include "talus/sph.hpp"
 #include "complementarity.hpp"
 #include "implicit_stress.hpp"
+#include "values_stamp.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -196,6 +197,13 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
                "SIAM J. Numer. Anal. 49:1715; for a linear fixed-point map it is GMRES on it): each sweep's pressure is "
                "replaced by the combination of the last m + 1 sweeps that minimises the change they make (least "
                "squares over the material particles), except after the last sweep. 0 = plain sweeps")
+      .real("pressure_iteration_tolerance", 0.0, "-", Range::closed_open(0.0, 1.0),
+            "stress.pressure_iterations > 0: stop the coupling iterations of a step once a sweep changes the "
+            "material pressure by less than this, relative (|p_k+1 - p_k| / |p_k+1|, 2-norms over the material "
+            "unknowns); stress.pressure_iterations is then the most a step may take. 0 = always that many. The "
+            "change of each step's last sweep and the sweeps taken are in diagnostics.csv (coupling_change, "
+            "coupling_iterations) and summary.json (coupled_step) whatever the tolerance: with a fixed count the "
+            "convergence the count reaches falls as eta dt / (rho dx^2) grows (docs/granular.md, the coupled step)")
       .real("solver_tolerance", 1e-6, "-", Range::open(0.0, 1.0),
             "implicit only: relative residual at which the viscous solve stops (replaces the pressure solver's "
             "tolerance for that solve; the pressure solve keeps its own). 1e-6 against 1e-8: 25% fewer iterations, the "
@@ -404,6 +412,7 @@ struct Simulation::Impl {
     anderson_depth_ = static_cast<int>(stress_p.integer("pressure_anderson_depth"));
     incremental_iterations_ = stress_p.string("pressure_iteration_form") == "incremental";
     viscous_term_ = stress_p.real("pressure_iteration_viscous_term");
+    coupling_tolerance_ = stress_p.real("pressure_iteration_tolerance");
     if (pressure_iterations_ > 0 && !implicit_stress)
       throw InputError("stress.pressure_iterations = " + std::to_string(pressure_iterations_) +
                        " couples the implicit viscous step with the projection; it needs stress.integration = "
@@ -838,10 +847,9 @@ struct Simulation::Impl {
 
   /// One backward-Euler viscous solve with the current eta: rhs_v in, vstar out; counted and checked.
   void viscous_solve_once(Real dt, Real eps2) {
-    M.values_id = ++values_counter_;  // written inside implicit_viscous_solve, the same for both components
-    detail::ImplicitStressStats st = detail::implicit_viscous_solve(s, shear_use, eps2, dt, pair_slot, diag_slot, M,
-                                                                    *viscous_solver, rhs_v, shear_v_, vstar, work_b,
-                                                                    work_x);
+    detail::ImplicitStressStats st = detail::implicit_viscous_solve(
+        s, shear_use, eps2, dt, pair_slot, diag_slot, M, *viscous_solver, rhs_v, shear_v_, vstar, work_b, work_x,
+        [this](SparseSystem& sys) { viscous_stamp_(sys, values_counter_); });  // the same for both components
     ++implicit_solves;
     implicit_iterations += st.iterations;
     if (!st.converged) {
@@ -969,10 +977,10 @@ struct Simulation::Impl {
         rhs[a] = ps.p[a];  // the Dirichlet value set above (free surface) or by the boundary
       }
     }
-    A.values_id = ++values_counter_;
     // an unknown row with no coupling (isolated particle) would make A singular: pin it to p = 0
     for (std::size_t a = 0; a < n; ++a)
       if (unknown[a] && !(A.val[diag_slot[a]] > 0.0)) A.val[diag_slot[a]] = 1.0, rhs[a] = 0.0;
+    pressure_stamp_(A, values_counter_);  // the coupled step's sweeps re-assemble the same matrix: same id
   }
   /// eps_a = (rho*_a - rho_ref) / rho_ref, the summation-density error the density term corrects: compressions only
   /// unless projection.density_error = signed.
@@ -1006,6 +1014,7 @@ struct Simulation::Impl {
   bool density_signed_ = false;  // projection.density_error = signed
   Real density_alpha_ = 0.0, rho_ref_ = 1.0;
   std::uint64_t values_counter_ = 0;  // values_id of the systems handed to the solvers
+  detail::ValuesStamp pressure_stamp_, viscous_stamp_;  // values_id of A and of the viscous M
   bool laplacian_first_order_ = false;
 
   /// Walls as the material's own extension (boundary plugins that provide the particle field "wall_normal" and keep
@@ -1251,8 +1260,28 @@ struct Simulation::Impl {
       if (no_tension_ && ps.p[a] < 0.0) ps.p[a] = 0.0;
     }
   }
-  std::vector<Real> p_in_;
+  std::vector<Real> p_in_;  // the material pressure a coupling sweep started from
   std::vector<Eigen::VectorXd> anderson_f_, anderson_g_;
+
+  /// The relative change |p - p_in| / |p| the last coupling sweep made (2-norms over the material unknowns): the
+  /// fixed-point residual of the coupled step, 0 at convergence (stress.pressure_iteration_tolerance).
+  Real coupling_change() const {
+    const auto& ps = s.particles;
+    double d2 = 0.0, p2 = 0.0;
+    for (std::size_t a = 0; a < ps.size(); ++a)
+      if (is_material(ps.kind[a]) && unknown_[a]) {
+        const double d = ps.p[a] - p_in_[a];
+        d2 += d * d;
+        p2 += ps.p[a] * ps.p[a];
+      }
+    if (!(d2 > 0.0)) return 0.0;
+    return p2 > 0.0 ? std::sqrt(d2 / p2) : std::numeric_limits<Real>::infinity();
+  }
+  Real coupling_tolerance_ = 0.0;  // stress.pressure_iteration_tolerance
+  Real last_coupling_change_ = 0.0, coupling_change_max_ = 0.0;
+  int last_coupling_iterations_ = 0, coupling_iterations_max_ = 0;
+  long long coupling_iterations_total_ = 0;
+  std::vector<Real> coupling_changes_;  // per step, for the summary's median
   int anderson_depth_ = 0;  // stress.pressure_anderson_depth
 
   /// projection.density_correction = position: the second projection of Hu & Adams (2007), on positions only.
@@ -1513,9 +1542,19 @@ struct Simulation::Impl {
     assemble_pressure_equation(dt);      // eqs. 17-19
     solve_pressure();
     for (int k = 0; k < pressure_iterations_; ++k) {  // optional: stress.pressure_iterations
-      if (anderson_depth_ > 0) p_in_ = s.particles.p;
+      p_in_ = s.particles.p;
       couple_pressure(dt);
-      if (anderson_depth_ > 0) anderson_mix(k, k + 1 == pressure_iterations_);
+      last_coupling_change_ = coupling_change();
+      last_coupling_iterations_ = k + 1;
+      const bool converged = last_coupling_change_ < coupling_tolerance_;
+      if (anderson_depth_ > 0) anderson_mix(k, converged || k + 1 == pressure_iterations_);
+      if (converged) break;
+    }
+    if (pressure_iterations_ > 0) {
+      coupling_iterations_total_ += last_coupling_iterations_;
+      coupling_iterations_max_ = std::max(coupling_iterations_max_, last_coupling_iterations_);
+      coupling_change_max_ = std::max(coupling_change_max_, last_coupling_change_);
+      coupling_changes_.push_back(last_coupling_change_);
     }
     correct(dt);                         // eqs. 15-16, 20-21
     correct_density_by_position(dt);     // optional: projection.density_correction = position
@@ -1533,6 +1572,7 @@ struct Simulation::Impl {
                                "free_surface_particles", "ppe_iterations", "ppe_residual", "dt_cfl", "dt_viscous",
                                "dt_force", "material_area", "density_error_mean", "density_error_max"};
     if (complementarity_) c.push_back("no_tension_active");
+    if (pressure_iterations_ > 0) c.push_back("coupling_iterations"), c.push_back("coupling_change");
     Columns sc;
     scene->diagnostics(s, sc);
     for (auto& [k, v] : sc) c.push_back(k);
@@ -1556,6 +1596,8 @@ struct Simulation::Impl {
                           static_cast<double>(last_iterations), last_residual, fin(last_dt_cfl), fin(last_dt_visc),
                           fin(last_dt_force), d.area, d.mean_error, d.max_error};
     if (complementarity_) r.push_back(static_cast<double>(last_active_));
+    if (pressure_iterations_ > 0)
+      r.push_back(static_cast<double>(last_coupling_iterations_)), r.push_back(fin(last_coupling_change_));
     Columns sc;
     scene->diagnostics(s, sc);
     for (auto& [k, v] : sc) r.push_back(v);
@@ -1672,6 +1714,21 @@ struct Simulation::Impl {
       j["implicit_stress"] = {{"solves", implicit_solves},
                               {"mean_iterations", implicit_solves ? double(implicit_iterations) / implicit_solves : 0.0},
                               {"not_converged", implicit_nonconverged}};
+    if (pressure_iterations_ > 0) {
+      std::vector<Real> c = coupling_changes_;
+      Real median = 0.0;
+      if (!c.empty()) {
+        std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(c.size() / 2), c.end());
+        median = c[c.size() / 2];
+      }
+      const double steps = static_cast<double>(coupling_changes_.size());
+      j["coupled_step"] = {{"iterations_max_per_step", pressure_iterations_},
+                           {"tolerance", coupling_tolerance_},
+                           {"mean_iterations", steps > 0 ? double(coupling_iterations_total_) / steps : 0.0},
+                           {"largest_iterations", coupling_iterations_max_},
+                           {"median_last_change", median},
+                           {"largest_last_change", std::isfinite(coupling_change_max_) ? json(coupling_change_max_) : json(nullptr)}};
+    }
     json r = json::object();
     for (const auto& [k, v] : results) r[k] = std::isfinite(v) ? json(v) : json(nullptr);
     j["results"] = r;
@@ -1738,7 +1795,8 @@ struct Simulation::Impl {
           if (out_p.boolean("csv_frames")) write_csv_frame(dir);
           next_frame += frame_dt * std::max(1.0, std::floor((s.time - next_frame) / frame_dt) + 1);
         }
-        if (progress) progress->update(s.time, s.step, s.dt, "limit " + last_limit + ", ppe " + std::to_string(last_iterations) + " it");
+        if (progress) progress->update(s.time, s.step, s.dt, "limit " + last_limit + ", ppe " + std::to_string(last_iterations) + " it" +
+                             (pressure_iterations_ > 0 ? ", coupling " + std::to_string(last_coupling_iterations_) + " sweeps" : ""));
         if (done) {
           status = "finished", reason = why;
           break;

@@ -62,3 +62,49 @@ TEST(CoupledStep, ResolvedPressureOfALayerAtRestMovesTowardItsOverburden) {
     talus::validation::remove_run(r);
   }
 }
+
+// stress.pressure_iteration_tolerance: a step stops its sweeps once one changes the material pressure by less than the
+// tolerance, relative; stress.pressure_iterations is then the most it takes. Every diagnostics row must show either a
+// last change below the tolerance or the full count, never more sweeps than the count, and (on the layer settling
+// from its initial state) some steps must stop early. With tolerance 0 every step takes the full count and the
+// columns report the change the count reached.
+TEST(CoupledStep, ToleranceStopsTheSweepsOnceThePressureStopsChanging) {
+  const int k_max = 16;
+  const double tolerance = 1e-2;
+  for (const double tol : {0.0, tolerance}) {
+    const auto r = run_example("examples/validation/bagnold_layer.yaml",
+                               {"scene.angle=0", "scene.resolution=10", "scene.end_time=0.1", "output.vtk=false",
+                                "stress.pressure_iterations=" + std::to_string(k_max),
+                                "stress.pressure_iteration_tolerance=" + std::to_string(tol)},
+                               tol > 0 ? "coupled_tolerance" : "coupled_no_tolerance");
+    ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
+    ASSERT_EQ(r.summary["status"], "completed") << r.summary["reason"];
+    ASSERT_TRUE(r.diagnostics.count("coupling_iterations") && r.diagnostics.count("coupling_change")) << r.dir;
+    const auto& it = r.diagnostics.at("coupling_iterations");
+    const auto& ch = r.diagnostics.at("coupling_change");
+    const auto& step = r.diagnostics.at("step");
+    int early = 0;
+    for (std::size_t i = 0; i < it.size(); ++i) {
+      if (step[i] == 0) continue;  // the initial row: no step yet
+      EXPECT_GE(it[i], 1) << "row " << i;
+      EXPECT_LE(it[i], k_max) << "row " << i;
+      EXPECT_GE(ch[i], 0.0) << "row " << i;
+      if (it[i] < k_max) {
+        ++early;
+        EXPECT_LT(ch[i], tol) << "row " << i << ": stopped early with a change above the tolerance";
+      }
+    }
+    const auto& cs = r.summary["coupled_step"];
+    EXPECT_EQ(cs["tolerance"].get<double>(), tol);
+    EXPECT_LE(cs["mean_iterations"].get<double>(), k_max);
+    if (tol > 0) {
+      EXPECT_GT(early, 0) << "no step stopped before " << k_max << " sweeps at tolerance " << tol;
+      EXPECT_LT(cs["mean_iterations"].get<double>(), k_max);
+    } else {
+      EXPECT_EQ(early, 0);
+      EXPECT_EQ(cs["mean_iterations"].get<double>(), k_max);
+      EXPECT_GT(cs["median_last_change"].get<double>(), 0.0);  // the change is measured, not assumed
+    }
+    talus::validation::remove_run(r);
+  }
+}

@@ -17,8 +17,9 @@ struct SparseSystem {
   std::vector<int> col;
   std::vector<Real> val;
   std::uint64_t pattern_id = 0;
-  /// Changes whenever `val` is rewritten; a solver may keep its preconditioner while pattern_id and values_id are both
-  /// unchanged (e.g. the two velocity components of the implicit stress solve). 0 means "unknown": always refresh.
+  /// Changes whenever `val` is rewritten with other values; a solver may keep its preconditioner while pattern_id and
+  /// values_id are both unchanged (e.g. the two velocity components of the implicit stress solve, or the coupled
+  /// step's sweeps, which re-assemble the same matrices). 0 means "unknown": always refresh.
   std::uint64_t values_id = 0;
   /// Changes whenever the mapping of rows to particles changes (particles re-sorted, added or removed). While it is
   /// unchanged a solver may keep a preconditioner built for an earlier pattern or earlier values: the rows still stand
