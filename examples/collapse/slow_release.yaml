@@ -12,6 +12,8 @@
 #   2 steps b: --set 'scene.release_schedule=[1.7188, 1.2812]'
 #   10 steps:  --set 'scene.release_schedule=[0.4688, 0.2812, 0.2812, 0.2812, 0.2812, 0.2812, 0.2812, 0.2812, 0.2812, 0.2812]'
 #              (sum 2.9996, as in the paper; each part is round(a_k d_i/dx) lattice rows, see release_stages.csv)
+# Realisations (the run-to-run scatter of a slowly built pile, docs/profile_scatter.md): --set scene.perturbation=0.1
+#   --set scene.seed=N displaces the first part's particles by up to 0.1 dx per axis, seeded.
 scene:
   type: column_collapse
   column: {width: 0.048}

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 #include "talus/geometry.hpp"
@@ -52,6 +53,11 @@ void ColumnCollapse::declare(ParamDecl& d) {
             "0: the gate is removed at t = 0 (the paper's sudden release); > 0: it is lifted (along the wall, away "
             "from the bed) from t = 0 at this speed and removed once its lower end is above the first part of the "
             "column")
+      .real("perturbation", 0.0, "-", Range::closed(0.0, 0.25),
+            "random displacement of the first part's particles at t = 0, uniform in [-perturbation, perturbation] dx "
+            "per axis, drawn with `seed`: another realisation of the same column (the spread of a result over "
+            "realisations is its run-to-run scatter, docs/profile_scatter.md). 0 = the regular lattice")
+      .integer("seed", 1, Range::closed(0, 4294967295.0), "seed of the perturbation's random numbers (std::mt19937_64)")
       .choice("gate_surface", "smooth", {"smooth", "as_walls"},
               "a lifted gate: smooth slides past the material without shear stress; as_walls takes the boundary's "
               "slip option (no_slip: a fully rough plate, which drags the column's edge up with it)");
@@ -73,6 +79,8 @@ ColumnCollapse::ColumnCollapse(const Params& p)
       symmetric_(p.string("release") == "symmetric"),
       full_width_(symmetric_ && p.string("symmetric_domain") == "full") {
   min_time_ = p.real("rest.minimum_time");
+  perturbation_ = p.real("perturbation");
+  seed_ = static_cast<std::uint64_t>(p.integer("seed"));
   smooth_gate_ = p.string("gate_surface") == "smooth";
   for (double a : p.reals("release_schedule")) schedule_.push_back(a);
   if (schedule_.empty()) schedule_.push_back(h_i_ / d_i_);
@@ -132,6 +140,15 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
     const Real y = s.particles.x[i][1];
     s.particles.p[i] = rho_ * g_ * std::cos(theta_) * std::max(0.0, H - 0.5 * s.dx - y);
+  }
+  if (perturbation_ > 0) {
+    // inside the column by at least (0.5 - perturbation) dx: no particle crosses the gate, the bed or the back wall
+    std::mt19937_64 rng(seed_);
+    std::uniform_real_distribution<Real> u(-perturbation_ * s.dx, perturbation_ * s.dx);
+    for (std::size_t i = 0; i < n0; ++i) {
+      const Real ux = u(rng), uy = u(rng);
+      s.particles.x[i] += Vec(ux, uy);
+    }
   }
   pe0_ = potential(s);
   Stage st;

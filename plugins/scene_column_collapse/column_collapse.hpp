@@ -128,6 +128,8 @@ class ColumnCollapse : public Scene {
   Real rest_since_ = -1, time_to_rest_ = std::numeric_limits<Real>::quiet_NaN();
   std::size_t strays_ = 3;
   Real min_time_ = 0;
+  Real perturbation_ = 0;  ///< scene.perturbation, fraction of dx
+  std::uint64_t seed_ = 1;
   Real min_x_ = std::numeric_limits<Real>::infinity();  ///< smallest material x over the run (checked every step)
 };
 
