@@ -1727,7 +1727,8 @@ struct Simulation::Impl {
                            {"mean_iterations", steps > 0 ? double(coupling_iterations_total_) / steps : 0.0},
                            {"largest_iterations", coupling_iterations_max_},
                            {"median_last_change", median},
-                           {"largest_last_change", std::isfinite(coupling_change_max_) ? json(coupling_change_max_) : json(nullptr)}};
+                           {"largest_last_change",
+                            std::isfinite(coupling_change_max_) ? json(coupling_change_max_) : json(nullptr)}};
     }
     json r = json::object();
     for (const auto& [k, v] : results) r[k] = std::isfinite(v) ? json(v) : json(nullptr);
@@ -1795,8 +1796,11 @@ struct Simulation::Impl {
           if (out_p.boolean("csv_frames")) write_csv_frame(dir);
           next_frame += frame_dt * std::max(1.0, std::floor((s.time - next_frame) / frame_dt) + 1);
         }
-        if (progress) progress->update(s.time, s.step, s.dt, "limit " + last_limit + ", ppe " + std::to_string(last_iterations) + " it" +
-                             (pressure_iterations_ > 0 ? ", coupling " + std::to_string(last_coupling_iterations_) + " sweeps" : ""));
+        if (progress) {
+          std::string what = "limit " + last_limit + ", ppe " + std::to_string(last_iterations) + " it";
+          if (pressure_iterations_ > 0) what += ", coupling " + std::to_string(last_coupling_iterations_) + " sweeps";
+          progress->update(s.time, s.step, s.dt, what);
+        }
         if (done) {
           status = "finished", reason = why;
           break;
