@@ -1278,7 +1278,7 @@ struct Simulation::Impl {
     return p2 > 0.0 ? std::sqrt(d2 / p2) : std::numeric_limits<Real>::infinity();
   }
   Real coupling_tolerance_ = 0.0;  // stress.pressure_iteration_tolerance
-  Real last_coupling_change_ = 0.0, coupling_change_max_ = 0.0;
+  Real last_coupling_change_ = 0.0;
   int last_coupling_iterations_ = 0, coupling_iterations_max_ = 0;
   long long coupling_iterations_total_ = 0;
   std::vector<Real> coupling_changes_;  // per step, for the summary's median
@@ -1553,7 +1553,6 @@ struct Simulation::Impl {
     if (pressure_iterations_ > 0) {
       coupling_iterations_total_ += last_coupling_iterations_;
       coupling_iterations_max_ = std::max(coupling_iterations_max_, last_coupling_iterations_);
-      coupling_change_max_ = std::max(coupling_change_max_, last_coupling_change_);
       coupling_changes_.push_back(last_coupling_change_);
     }
     correct(dt);                         // eqs. 15-16, 20-21
@@ -1716,8 +1715,9 @@ struct Simulation::Impl {
                               {"not_converged", implicit_nonconverged}};
     if (pressure_iterations_ > 0) {
       std::vector<Real> c = coupling_changes_;
-      Real median = 0.0;
+      Real median = 0.0, largest = 0.0;
       if (!c.empty()) {
+        largest = *std::max_element(c.begin(), c.end());
         std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(c.size() / 2), c.end());
         median = c[c.size() / 2];
       }
@@ -1728,7 +1728,7 @@ struct Simulation::Impl {
                            {"largest_iterations", coupling_iterations_max_},
                            {"median_last_change", median},
                            {"largest_last_change",
-                            std::isfinite(coupling_change_max_) ? json(coupling_change_max_) : json(nullptr)}};
+                            std::isfinite(largest) ? json(largest) : json(nullptr)}};
     }
     json r = json::object();
     for (const auto& [k, v] : results) r[k] = std::isfinite(v) ? json(v) : json(nullptr);
