@@ -1,0 +1,183 @@
+#!/usr/bin/env python3
+"""Ensembles of slow releases: issue 5's two figures on the means over realisations, with their uncertainty.
+
+One slow release is one realisation of a disordered pile: runs that differ only incidentally (the time step by a
+few per cent, or the start displaced by a seeded `scene.perturbation`) end 2-8% apart in runout and 2-3 dx apart in
+profile (docs/profile_scatter.md). This script reads finished Table 2 runs (results/validation/scaleS_TAG/t2_3 = 5
+steps, t2_4 = 10 steps, made by `validate_paper.py --only table2 --releases 5,10 --tag TAG`), groups them into named
+ensembles, and reports for each
+
+- per run and in the mean: Δd/d_i, θ_s and the deviation from the slow-release relation
+  Δd/d_i = sqrt(2a / tan θ_s) - 1 (reference README §2, a = 3); the mean with its standard error;
+- the largest height difference between the mean 5-step and the mean 10-step profile (issue 5's 2 dx), where it
+  is, and how it compares with the standard error of that difference (pointwise, from the spread of the runs);
+- the difference between the ensembles' mean runouts (does the way of making realisations bias the pile?).
+
+It writes a Markdown page and one PNG (mean profiles with a ±1 sd band; the 10 - 5 difference of the means with its
+±2 standard-error band against the ±2 dx target).
+
+    python3 scripts/slow_release_ensemble.py --scale 0.8 \\
+        --ensemble "dt ±4%=k8a8_1.2e-4,k8a8_1.25e-4,k8a8_1.3e-4" \\
+        --ensemble "perturbation 0.02 dx=k8a8_1.25e-4_p0.02s1,k8a8_1.25e-4_p0.02s2,k8a8_1.25e-4_p0.02s3"
+"""
+import argparse, datetime, json, math, os, pathlib, platform, statistics, sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from profile_scatter import RUNS, RELEASES, D_I, profile, difference, body_difference, mean  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+A = 3.0  # Table 2's total aspect ratio
+
+
+def relation(theta_deg):
+    return math.sqrt(2 * A / math.tan(math.radians(theta_deg))) - 1
+
+
+def summary(tag, scale, case):
+    p = RUNS / f"scale{scale:g}_{tag}" / case / "summary.json"
+    if not p.exists():
+        sys.exit(f"{p}: missing (run scripts/validate_paper.py --scale {scale:g} --only table2 --releases 5,10 "
+                 f"--tag {tag} first)")
+    s = json.load(open(p))
+    if s.get("status") != "finished":
+        sys.exit(f"{p}: status {s.get('status')!r}, not a finished run")
+    r = s["results"]
+    return {"runout": r["runout_normalised"], "theta": r["slope_angle"],
+            "escaped": (s.get("escaped") or {}).get("mass_fraction", 0.0),
+            "stages": f"{int(r.get('stages', 0))}/{int(r.get('stages_planned', 0))}", "wall": s["wall_time"]["total"]}
+
+
+def sd(xs):
+    return statistics.stdev(xs) if len(xs) > 1 else float("nan")
+
+
+def pointwise_sd(profiles, keys):
+    return {k: sd([p.get(k, 0.0) for p in profiles]) for k in keys}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scale", type=float, default=0.8)
+    ap.add_argument("--ensemble", action="append", default=[], metavar="NAME=TAG,TAG,...",
+                    help="a named group of run tags that differ only incidentally (repeatable)")
+    ap.add_argument("--pool", action="store_true", help="add an ensemble of all the runs together")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "slow_release_ensemble.md"))
+    args = ap.parse_args()
+    if not args.ensemble:
+        ap.error("give at least one --ensemble NAME=TAG,TAG,...")
+    ens = {}
+    for e in args.ensemble:
+        name, _, tags = e.partition("=")
+        tags = [t for t in tags.split(",") if t]
+        if not name or len(tags) < 2:
+            ap.error(f"--ensemble {e!r}: expected NAME=TAG,TAG,... with at least two tags")
+        ens[name] = tags
+    if args.pool and len(ens) > 1:
+        ens["all runs"] = [t for tags in list(ens.values()) for t in tags]
+    n_across = max(8, int(round(32 * args.scale)))
+    dx = D_I / n_across
+    tags = sorted({t for ts in ens.values() for t in ts})
+    S = {(t, r): summary(t, args.scale, c) for t in tags for r, c in RELEASES.items()}
+    P = {(t, r): profile(t, args.scale, c) for t in tags for r, c in RELEASES.items()}
+
+    from talus_pyplot import plt, footer
+    fig, axes = plt.subplots(2, len(ens), figsize=(4.2 * len(ens) + 0.6, 6.4), squeeze=False, sharex=True)
+    cmd = "python3 scripts/slow_release_ensemble.py " + " ".join(
+        f'"{a}"' if " " in a else a for a in sys.argv[1:])
+    out = ["# Slow releases as ensembles: runout and profiles on the means over realisations", "",
+           f"Command: `{cmd}`  ",
+           f"Machine: {platform.node()}, {os.cpu_count()} cores; date {datetime.date.today().isoformat()}; reads the "
+           f"runs of `docs/validation_table2_scale{args.scale:g}_TAG.md` (results/validation/scale{args.scale:g}_TAG).",
+           "", f"Table 2's 5-step (1 + 4 × 0.5) and 10-step (0.4688 + 9 × 0.2812) releases, {n_across} particles across "
+           f"d_i = {D_I} m (dx = {dx * 1e3:.3f} mm). Relation: Δd/d_i = sqrt(2a / tan θ_s) − 1 with a = 3. "
+           "'sd': the spread of the runs; 'se': the standard error of the mean (sd / sqrt n). Profile metric: the "
+           "largest height difference, bin by bin, between the mean 5-step and the mean 10-step profile (issue 5's "
+           "target: 2 dx); 'body': over the bins more than 3 dx behind the shorter toe; the ratio to the standard "
+           "error of the difference (pointwise, sqrt(sd5² / n5 + sd10² / n10)) says whether a difference is larger "
+           "than the ensemble can resolve.", ""]
+    means = {}
+    for col, (name, ts) in enumerate(ens.items()):
+        out += [f"## {name} ({len(ts)} runs)", "",
+                "| release | run | Δd/d_i | θ_s [°] | relation at θ_s | deviation | stages | detached mass | wall [s] |",
+                "|---|---|---|---|---|---|---|---|---|"]
+        stats = {}
+        for r in RELEASES:
+            ro = [S[(t, r)]["runout"] for t in ts]
+            th = [S[(t, r)]["theta"] for t in ts]
+            dev = [(S[(t, r)]["runout"] / relation(S[(t, r)]["theta"]) - 1) * 100 for t in ts]
+            for t, d in zip(ts, dev):
+                s = S[(t, r)]
+                out.append(f"| {r} | {t} | {s['runout']:.3f} | {s['theta']:.1f} | {relation(s['theta']):.3f} | "
+                           f"{d:+.1f}% | {s['stages']} | {s['escaped'] * 100:.2f}% | {s['wall']:.0f} |")
+            m_ro, m_th = statistics.mean(ro), statistics.mean(th)
+            stats[r] = (m_ro, sd(ro), m_th, sd(th), statistics.mean(dev), sd(dev))
+            means[(name, r)] = (m_ro, sd(ro) / math.sqrt(len(ro)), len(ro))
+        out += ["", "| release | mean Δd/d_i ± sd (se) | mean θ_s ± sd [°] | relation at the mean θ_s | deviation of the "
+                "mean | per-run deviations, mean ± se |", "|---|---|---|---|---|---|"]
+        for r, (m_ro, s_ro, m_th, s_th, m_dev, s_dev) in stats.items():
+            n = len(ts)
+            out.append(f"| {r} | {m_ro:.3f} ± {s_ro:.3f} ({s_ro / math.sqrt(n):.3f}) | {m_th:.1f} ± {s_th:.1f} | "
+                       f"{relation(m_th):.3f} | **{(m_ro / relation(m_th) - 1) * 100:+.1f}%** | "
+                       f"{m_dev:+.1f} ± {s_dev / math.sqrt(n):.1f}% |")
+        p5 = [P[(t, "5 steps")] for t in ts]
+        p10 = [P[(t, "10 steps")] for t in ts]
+        m5, m10 = mean(p5), mean(p10)
+        keys = sorted(set(m5) | set(m10))
+        s5, s10 = pointwise_sd(p5, keys), pointwise_sd(p10, keys)
+        se = {k: math.sqrt(s5[k] ** 2 / len(p5) + s10[k] ** 2 / len(p10)) for k in keys}
+        d, xd = difference(m5, m10)
+        db, xb = body_difference(m5, m10, dx)
+        ratio = d / se[xd] if se[xd] > 0 else float("inf")
+        over = [k for k in keys if abs(m5.get(k, 0) - m10.get(k, 0)) > 2 * dx]
+        out += ["", f"Mean profiles, 5 against 10 steps: largest difference **{d / dx:.2f} dx** at x = {xd / D_I:.2f} "
+                f"d_i ({ratio:.1f} standard errors of the difference there); body {db / dx:.2f} dx at x = "
+                f"{xb / D_I:.2f} d_i; {len(over)} of {len(keys)} bins differ by more than 2 dx"
+                + (f" (x = {min(over) / D_I:.2f}–{max(over) / D_I:.2f} d_i)" if over else "") +
+                ". Runs against the mean of their release: "
+                + "; ".join(f"{r} {min(difference(P[(t, r)], m)[0] for t in ts) / dx:.2f}–"
+                            f"{max(difference(P[(t, r)], m)[0] for t in ts) / dx:.2f} dx"
+                            for r, m in (("5 steps", m5), ("10 steps", m10))) + ".", ""]
+        ax, bx = axes[0][col], axes[1][col]
+        xs = [k / D_I for k in keys]
+        for lab, m, s, c in (("5 steps", m5, s5, "C0"), ("10 steps", m10, s10, "C1")):
+            h = [m.get(k, 0) / D_I for k in keys]
+            sv = [(s[k] if s[k] == s[k] else 0.0) / D_I for k in keys]
+            ax.fill_between(xs, [a - b for a, b in zip(h, sv)], [a + b for a, b in zip(h, sv)], color=c, alpha=0.25,
+                            lw=0)
+            ax.plot(xs, h, color=c, lw=1, label=f"{lab}, mean ± sd of {len(ts)}")
+        ax.set_title(name, fontsize=9)
+        ax.set_ylabel("height / d_i")
+        ax.legend(fontsize=7)
+        diff = [(m10.get(k, 0) - m5.get(k, 0)) / dx for k in keys]
+        band = [2 * se[k] / dx for k in keys]
+        bx.fill_between(xs, [-b for b in band], band, color="gray", alpha=0.3, lw=0, label="±2 se of the difference")
+        bx.plot(xs, diff, "k", lw=1, label="10 − 5 steps, means")
+        for y in (-2, 2):
+            bx.axhline(y, color="r", ls="--", lw=0.8)
+        toe = max((k for k in keys if m5.get(k, 0) > 0 or m10.get(k, 0) > 0), default=keys[-1])
+        bx.set_xlim(0, 1.15 * toe / D_I)
+        bx.set_xlabel("x / d_i")
+        bx.set_ylabel("height difference / dx")
+        bx.legend(fontsize=7, loc="lower left")
+    if len(ens) > 1:
+        out += ["## The ensembles against each other", "",
+                "| release | ensemble A | ensemble B | mean Δd/d_i A − B | se of the difference | in se |",
+                "|---|---|---|---|---|---|"]
+        names = list(ens)
+        for r in RELEASES:
+            for i, a in enumerate(names):
+                for b in names[i + 1:]:
+                    (ma, sa, _), (mb, sb, _) = means[(a, r)], means[(b, r)]
+                    s = math.sqrt(sa ** 2 + sb ** 2)
+                    out.append(f"| {r} | {a} | {b} | {ma - mb:+.3f} | {s:.3f} | {(ma - mb) / s:+.1f} |")
+        out.append("")
+    png = pathlib.Path(args.out).with_suffix(".png")
+    out += [f"![mean profiles and their difference]({png.name})", ""]
+    footer(fig, cmd, bottom=0.16, width=int(fig.get_figwidth() * 19))
+    fig.savefig(png, dpi=130)
+    pathlib.Path(args.out).write_text("\n".join(out) + "\n")
+    print(f"wrote {args.out} and {png}")
+
+
+if __name__ == "__main__":
+    main()
