@@ -191,7 +191,8 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
             "gradient taken off; Cahouet & Chabard 1988, the inverse Schur complement of the unsteady Stokes step "
             "~ (rho / dt) L^-1 + eta). The pressure equation alone corrects only the inertial part, and where eta "
             "is large (a resting deposit) the iterations then stall; 0 = the pressure equation alone. It vanishes "
-            "at the fixed point (div v' = 0)")
+            "at the fixed point (div v' = 0). Default 1 with the incremental form, 0 with the full form unless "
+            "given (the full form with c = 1 diverged on a layer at rest within 15 steps with every wall pressure)")
       .integer("pressure_anderson_depth", 8, Range::closed(0, 8),
                "stress.pressure_iterations > 1: Anderson acceleration of the coupling iterations (Walker & Ni 2011, "
                "SIAM J. Numer. Anal. 49:1715; for a linear fixed-point map it is GMRES on it): each sweep's pressure is "
@@ -202,7 +203,8 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
             "material pressure by less than this, relative (|p_k+1 - p_k| / |p_k+1|, 2-norms over the material "
             "unknowns); stress.pressure_iterations is then the most a step may take. 0 = always that many. The "
             "change of each step's last sweep and the sweeps taken are in diagnostics.csv (coupling_change, "
-            "coupling_iterations) and summary.json (coupled_step) whatever the tolerance: with a fixed count the "
+            "coupling_iterations; the change is inf where the sweep left no material pressure but changed it) and "
+            "summary.json (coupled_step) whatever the tolerance: with a fixed count the "
             "convergence the count reaches falls as eta dt / (rho dx^2) grows (docs/granular.md, the coupled step)")
       .real("solver_tolerance", 1e-6, "-", Range::open(0.0, 1.0),
             "implicit only: relative residual at which the viscous solve stops (replaces the pressure solver's "
@@ -412,6 +414,8 @@ struct Simulation::Impl {
     anderson_depth_ = static_cast<int>(stress_p.integer("pressure_anderson_depth"));
     incremental_iterations_ = stress_p.string("pressure_iteration_form") == "incremental";
     viscous_term_ = stress_p.real("pressure_iteration_viscous_term");
+    // the viscous term belongs to the incremental form; with the full form it is opt-in (c = 1 diverges there)
+    if (!incremental_iterations_ && !stress_p.given("pressure_iteration_viscous_term")) viscous_term_ = 0.0;
     coupling_tolerance_ = stress_p.real("pressure_iteration_tolerance");
     if (pressure_iterations_ > 0 && !implicit_stress)
       throw InputError("stress.pressure_iterations = " + std::to_string(pressure_iterations_) +
@@ -453,6 +457,12 @@ struct Simulation::Impl {
     if (!(s.dx > 0) || !(s.rho0 > 0)) throw RunError("scene '" + scene->name() + "' set no particle spacing/density");
     s.h = sph_p.real("smoothing_ratio") * s.dx;
     boundary->build(walls, s);
+    // the incremental coupled step forms L p^k from particle pressures; walls evaluated per pair have none
+    if (pressure_iterations_ > 0 && incremental_iterations_ && !boundary->pressure_in_ppe() &&
+        s.particles.has_vector("wall_normal"))
+      throw InputError("stress.pressure_iterations with stress.pressure_iteration_form = incremental needs walls whose "
+                       "pressure is a particle value; boundary.pressure = neumann_pairwise keeps a wall pressure per "
+                       "pair (use stress.pressure_iteration_form = full, or another boundary.pressure)");
     rheology->setup(s);
     support = kernel->support_radius(s.h);
     skin = sph_p.real("neighbour_skin") * support;
@@ -891,11 +901,7 @@ struct Simulation::Impl {
     per_pair_walls_ = !walls_in_ppe && ps.has_vector("wall_normal");
     if (per_pair_walls_) wall_extension(dt);
     const bool per_pair = per_pair_walls_;
-    const bool incremental = increment_;
-    if (incremental && per_pair)
-      throw InputError("stress.pressure_iterations with stress.pressure_iteration_form = incremental needs walls whose "
-                       "pressure is a particle value; boundary.pressure = neumann_pairwise keeps a wall pressure per "
-                       "pair (use stress.pressure_iteration_form = full, or another boundary.pressure)");
+    const bool incremental = increment_;  // never with per-pair walls: refused at build()
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < nn; ++a) {
       Real diag = 0.0, known = 0.0, div = 0.0, wall_source = 0.0, wall_c = 0.0, wall_cdp = 0.0;
@@ -1595,8 +1601,10 @@ struct Simulation::Impl {
                           static_cast<double>(last_iterations), last_residual, fin(last_dt_cfl), fin(last_dt_visc),
                           fin(last_dt_force), d.area, d.mean_error, d.max_error};
     if (complementarity_) r.push_back(static_cast<double>(last_active_));
-    if (pressure_iterations_ > 0)
-      r.push_back(static_cast<double>(last_coupling_iterations_)), r.push_back(fin(last_coupling_change_));
+    if (pressure_iterations_ > 0) {
+      r.push_back(static_cast<double>(last_coupling_iterations_));
+      r.push_back(last_coupling_change_);  // inf: the sweep changed a pressure that vanished
+    }
     Columns sc;
     scene->diagnostics(s, sc);
     for (auto& [k, v] : sc) r.push_back(v);

@@ -108,3 +108,31 @@ TEST(CoupledStep, ToleranceStopsTheSweepsOnceThePressureStopsChanging) {
     talus::validation::remove_run(r);
   }
 }
+
+// The incremental form of the coupled step needs a particle pressure on every wall particle (it forms L p^k with the
+// matrix's own operator); boundary.pressure = neumann_pairwise evaluates the wall pressure per pair and has none. The
+// refusal must come at set-up, naming both keys and the ways out, before any result is written: no diagnostics row,
+// no frame. The full form runs with the same walls (its viscous term is 0 unless given: c = 1 diverges with it).
+TEST(CoupledStep, IncrementalFormRefusesPerPairWallPressuresBeforeTheRun) {
+  const std::vector<std::string> base{"scene.angle=0", "scene.resolution=10", "scene.end_time=0.02", "output.vtk=false",
+                                      "stress.pressure_iterations=2", "boundary.pressure=neumann_pairwise"};
+  auto sets = base;
+  sets.push_back("stress.pressure_iteration_form=incremental");
+  const auto r = run_example("examples/validation/bagnold_layer.yaml", sets, "coupled_incremental_pairwise");
+  EXPECT_NE(r.exit_code, 0);
+  std::ifstream log(r.dir.string() + ".log");
+  std::stringstream text;
+  text << log.rdbuf();
+  for (const char* key : {"stress.pressure_iteration_form", "neumann_pairwise", "full"})
+    EXPECT_NE(text.str().find(key), std::string::npos) << key << " not named in: " << text.str();
+  EXPECT_TRUE(r.diagnostics.empty()) << "a diagnostics row was written before the refusal";
+  EXPECT_FALSE(std::filesystem::exists(r.dir / "summary.json"));
+  talus::validation::remove_run(r);
+
+  auto full = base;
+  full.push_back("stress.pressure_iteration_form=full");
+  const auto f = run_example("examples/validation/bagnold_layer.yaml", full, "coupled_full_pairwise");
+  ASSERT_EQ(f.exit_code, 0) << "see " << f.dir;
+  EXPECT_EQ(f.summary["status"], "completed") << f.summary["reason"];
+  talus::validation::remove_run(f);
+}
