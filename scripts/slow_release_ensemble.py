@@ -20,7 +20,7 @@ It writes a Markdown page and one PNG (mean profiles with a ±1 sd band; the 10 
         --ensemble "dt ±4%=k8a8_1.2e-4,k8a8_1.25e-4,k8a8_1.3e-4" \\
         --ensemble "perturbation 0.02 dx=k8a8_1.25e-4_p0.02s1,k8a8_1.25e-4_p0.02s2,k8a8_1.25e-4_p0.02s3"
 """
-import argparse, datetime, json, math, os, pathlib, platform, statistics, sys
+import argparse, csv, datetime, json, math, os, pathlib, platform, statistics, sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from profile_scatter import RUNS, RELEASES, D_I, profile, difference, body_difference, mean  # noqa: E402
@@ -45,6 +45,16 @@ def summary(tag, scale, case):
     return {"runout": r["runout_normalised"], "theta": r["slope_angle"],
             "escaped": (s.get("escaped") or {}).get("mass_fraction", 0.0),
             "stages": f"{int(r.get('stages', 0))}/{int(r.get('stages_planned', 0))}", "wall": s["wall_time"]["total"]}
+
+
+def stages(tag, scale, case):
+    """(cumulative aspect ratio, Δd/d_i) after each stage, from the run's release_stages.csv"""
+    p = RUNS / f"scale{scale:g}_{tag}" / case / "release_stages.csv"
+    rows, a = [], 0.0
+    for r in csv.DictReader(open(p)):
+        a += float(r["aspect_ratio"])
+        rows.append((a, float(r["runout_normalised"])))
+    return rows
 
 
 def sd(xs):
@@ -79,9 +89,10 @@ def main():
     tags = sorted({t for ts in ens.values() for t in ts})
     S = {(t, r): summary(t, args.scale, c) for t in tags for r, c in RELEASES.items()}
     P = {(t, r): profile(t, args.scale, c) for t in tags for r, c in RELEASES.items()}
+    G = {(t, r): stages(t, args.scale, c) for t in tags for r, c in RELEASES.items()}
 
     from talus_pyplot import plt, footer
-    fig, axes = plt.subplots(2, len(ens), figsize=(4.2 * len(ens) + 0.6, 6.4), squeeze=False, sharex=True)
+    fig, axes = plt.subplots(3, len(ens), figsize=(4.2 * len(ens) + 0.6, 9.2), squeeze=False)
     cmd = "python3 scripts/slow_release_ensemble.py " + " ".join(
         f'"{a}"' if " " in a else a for a in sys.argv[1:])
     out = ["# Slow releases as ensembles: runout and profiles on the means over realisations", "",
@@ -137,6 +148,25 @@ def main():
                 + "; ".join(f"{r} {min(difference(P[(t, r)], m)[0] for t in ts) / dx:.2f}–"
                             f"{max(difference(P[(t, r)], m)[0] for t in ts) / dx:.2f} dx"
                             for r, m in (("5 steps", m5), ("10 steps", m10))) + ".", ""]
+        out += ["Runout after each stage (the stage's deposit at rest), mean ± sd over the runs:", "",
+                "| release | cumulative a | Δd/d_i mean ± sd |", "|---|---|---|"]
+        cx = axes[2][col]
+        for r, c in (("5 steps", "C0"), ("10 steps", "C1")):
+            for i, t in enumerate(ts):
+                g = G[(t, r)]
+                cx.plot([a for a, _ in g], [d for _, d in g], color=c, lw=0.7, alpha=0.6,
+                        label=f"{r}, each run" if i == 0 else None)
+            for k in range(min(len(G[(t, r)]) for t in ts)):
+                v = [G[(t, r)][k][1] for t in ts]
+                out.append(f"| {r} | {G[(ts[0], r)][k][0]:.3f} | {statistics.mean(v):.3f} ± {sd(v):.3f} |")
+        th_all = statistics.mean(S[(t, r)]["theta"] for t in ts for r in RELEASES)
+        aa = [0.4 + i * 0.02 for i in range(131)]
+        cx.plot(aa, [math.sqrt(2 * a / math.tan(math.radians(th_all))) - 1 for a in aa], "k:", lw=0.9,
+                label=f"relation at the mean θ_s {th_all:.1f}°")
+        cx.set_xlabel("cumulative aspect ratio a")
+        cx.set_ylabel("Δd / d_i after the stage")
+        cx.legend(fontsize=7)
+        out.append("")
         ax, bx = axes[0][col], axes[1][col]
         xs = [k / D_I for k in keys]
         for lab, m, s, c in (("5 steps", m5, s5, "C0"), ("10 steps", m10, s10, "C1")):
@@ -156,6 +186,7 @@ def main():
             bx.axhline(y, color="r", ls="--", lw=0.8)
         toe = max((k for k in keys if m5.get(k, 0) > 0 or m10.get(k, 0) > 0), default=keys[-1])
         bx.set_xlim(0, 1.15 * toe / D_I)
+        ax.set_xlim(0, 1.15 * toe / D_I)
         bx.set_xlabel("x / d_i")
         bx.set_ylabel("height difference / dx")
         bx.legend(fontsize=7, loc="lower left")
@@ -173,7 +204,8 @@ def main():
         out.append("")
     png = pathlib.Path(args.out).with_suffix(".png")
     out += [f"![mean profiles and their difference]({png.name})", ""]
-    footer(fig, cmd, bottom=0.16, width=int(fig.get_figwidth() * 19))
+    fig.subplots_adjust(hspace=0.3, top=0.95)
+    footer(fig, cmd, bottom=0.11, width=int(fig.get_figwidth() * 19))
     fig.savefig(png, dpi=130)
     pathlib.Path(args.out).write_text("\n".join(out) + "\n")
     print(f"wrote {args.out} and {png}")
