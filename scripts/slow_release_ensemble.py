@@ -130,6 +130,10 @@ def main():
             out.append(f"| {r} | {m_ro:.3f} ± {s_ro:.3f} ({s_ro / math.sqrt(n):.3f}) | {m_th:.1f} ± {s_th:.1f} | "
                        f"{relation(m_th):.3f} | **{(m_ro / relation(m_th) - 1) * 100:+.1f}%** | "
                        f"{m_dev:+.1f} ± {s_dev / math.sqrt(n):.1f}% |")
+        (a5, e5, _), (a10, e10, _) = means[(name, "5 steps")], means[(name, "10 steps")]
+        e = math.sqrt(e5 ** 2 + e10 ** 2)
+        out += ["", f"Mean runout, 10 against 5 steps: {a10 - a5:+.3f} d_i ({(a10 / a5 - 1) * 100:+.1f}%), standard "
+                f"error {e:.3f} ({(a10 - a5) / e:+.1f} se)." if e > 0 else ""]
         p5 = [P[(t, "5 steps")] for t in ts]
         p10 = [P[(t, "10 steps")] for t in ts]
         m5, m10 = mean(p5), mean(p10)
@@ -190,11 +194,13 @@ def main():
         bx.set_xlabel("x / d_i")
         bx.set_ylabel("height difference / dx")
         bx.legend(fontsize=7, loc="lower left")
-    if len(ens) > 1:
+    if len([n for n in ens if n != "all runs"]) > 1:
         out += ["## The ensembles against each other", "",
+                "The standard errors come from the ensembles' own spreads; from two or three runs they are themselves "
+                "uncertain by a factor of about two, so read a few standard errors as a hint, not a test.", "",
                 "| release | ensemble A | ensemble B | mean Δd/d_i A − B | se of the difference | in se |",
                 "|---|---|---|---|---|---|"]
-        names = list(ens)
+        names = [n for n in ens if not (args.pool and n == "all runs")]  # the pool holds the others
         for r in RELEASES:
             for i, a in enumerate(names):
                 for b in names[i + 1:]:
