@@ -458,8 +458,7 @@ struct Simulation::Impl {
     s.h = sph_p.real("smoothing_ratio") * s.dx;
     boundary->build(walls, s);
     // the incremental coupled step forms L p^k from particle pressures; walls evaluated per pair have none
-    if (pressure_iterations_ > 0 && incremental_iterations_ && !boundary->pressure_in_ppe() &&
-        s.particles.has_vector("wall_normal"))
+    if (pressure_iterations_ > 0 && incremental_iterations_ && walls_pressure_per_pair())
       throw InputError("stress.pressure_iterations with stress.pressure_iteration_form = incremental needs walls whose "
                        "pressure is a particle value; boundary.pressure = neumann_pairwise keeps a wall pressure per "
                        "pair (use stress.pressure_iteration_form = full, or another boundary.pressure)");
@@ -898,7 +897,7 @@ struct Simulation::Impl {
     }
     const bool first_order = laplacian_first_order_;
     const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
-    per_pair_walls_ = !walls_in_ppe && ps.has_vector("wall_normal");
+    per_pair_walls_ = walls_pressure_per_pair();
     if (per_pair_walls_) wall_extension(dt);
     const bool per_pair = per_pair_walls_;
     const bool incremental = increment_;  // never with per-pair walls: refused at build()
@@ -1063,6 +1062,10 @@ struct Simulation::Impl {
   bool surface_overburden_ = false;  // stress.surface_pressure = overburden: Dirichlet value in the PPE
   std::vector<std::pair<std::size_t, Real>> friction_saved_;
   bool per_pair_walls_ = false;
+  /// walls outside the PPE whose boundary provides "wall_normal": their pressure is evaluated per material-wall pair
+  bool walls_pressure_per_pair() const {
+    return !boundary->pressure_in_ppe() && s.particles.has_vector("wall_normal");
+  }
   bool no_tension_ = false;
   static constexpr Real kWallShareLagged = 0.5, kWallShareImplicit = 0.7;
   std::vector<Real> wall_dp_;  // per pair: p_w|a - p_a for (material a, wall w)

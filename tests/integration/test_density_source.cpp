@@ -40,11 +40,7 @@ std::pair<talus::validation::Run, talus::validation::Run> settle_both(const std:
   return {run_example(kScene, div_sets, name + "_divergence"), run_example(kScene, mixed_sets, name + "_mixed")};
 }
 
-/// The log of a run (its console output).
-std::string log_text(const talus::validation::Run& r) {
-  std::ifstream log(r.dir.string() + ".log");
-  return {std::istreambuf_iterator<char>(log), std::istreambuf_iterator<char>()};
-}
+using talus::validation::log_text;
 
 }  // namespace
 

@@ -120,11 +120,9 @@ TEST(CoupledStep, IncrementalFormRefusesPerPairWallPressuresBeforeTheRun) {
   sets.push_back("stress.pressure_iteration_form=incremental");
   const auto r = run_example("examples/validation/bagnold_layer.yaml", sets, "coupled_incremental_pairwise");
   EXPECT_NE(r.exit_code, 0);
-  std::ifstream log(r.dir.string() + ".log");
-  std::stringstream text;
-  text << log.rdbuf();
+  const std::string text = talus::validation::log_text(r);
   for (const char* key : {"stress.pressure_iteration_form", "neumann_pairwise", "full"})
-    EXPECT_NE(text.str().find(key), std::string::npos) << key << " not named in: " << text.str();
+    EXPECT_NE(text.find(key), std::string::npos) << key << " not named in: " << text;
   EXPECT_TRUE(r.diagnostics.empty()) << "a diagnostics row was written before the refusal";
   EXPECT_FALSE(std::filesystem::exists(r.dir / "summary.json"));
   talus::validation::remove_run(r);

@@ -71,8 +71,7 @@ TEST(ElastoPlasticLayer, TheImplicitViscousStepIsRefusedWithTheFix) {
   const auto r = run_example("examples/validation/elastoplastic_layer.yaml",
                              {"stress.integration=implicit", "scene.end_time=0.01"}, "ep_layer_implicit");
   EXPECT_NE(r.exit_code, 0);
-  std::ifstream log(r.dir.string() + ".log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const std::string text = talus::validation::log_text(r);
   EXPECT_NE(text.find("carries a stress state"), std::string::npos) << text;
   EXPECT_NE(text.find("stress.integration = explicit"), std::string::npos) << text;
   talus::validation::remove_run(r);

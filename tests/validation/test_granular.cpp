@@ -303,8 +303,7 @@ TEST(SideWalls, AWidthWithoutAFrictionAngleIsRefused) {
   const auto r = run_example("examples/validation/side_wall_plug.yaml", {"stress.side_wall_friction_angle=0"},
                              "side_wall_no_angle");
   EXPECT_NE(r.exit_code, 0);
-  std::ifstream log(r.dir.string() + ".log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const std::string text = talus::validation::log_text(r);
   EXPECT_NE(text.find("stress.side_wall_friction_angle"), std::string::npos) << text;
   talus::validation::remove_run(r);
 }

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -72,6 +73,12 @@ inline Run run_example(const std::string& scene, const std::vector<std::string>&
   if (in) r.summary = nlohmann::json::parse(in);
   r.diagnostics = read_csv_columns(r.dir / "diagnostics.csv");
   return r;
+}
+
+/// What the run printed (stdout and stderr), e.g. to check an error message.
+inline std::string log_text(const Run& r) {
+  std::ifstream log(r.dir.string() + ".log");
+  return {std::istreambuf_iterator<char>(log), std::istreambuf_iterator<char>()};
 }
 
 /// The particles of the run's last CSV frame (output.csv_frames = true) as columns by header name; empty without one.
