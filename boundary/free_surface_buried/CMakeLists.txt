@@ -1,0 +1,1 @@
+talus_add_plugin(free_surface_buried SOURCES plugin.cpp TESTS test_free_surface_buried.cpp)
