@@ -11,6 +11,8 @@ ensembles, and reports for each
   Δd/d_i = sqrt(2a / tan θ_s) - 1 (reference README §2, a = 3); the mean with its standard error;
 - the largest height difference between the mean 5-step and the mean 10-step profile (issue 5's 2 dx), where it
   is, and how it compares with the standard error of that difference (pointwise, from the spread of the runs);
+- the shape of the piles against the wedge the relation assumes (wedge-equivalent angle, the area above the θ_s
+  wedge, the slope of the toe);
 - the difference between the ensembles' mean runouts (does the way of making realisations bias the pile?).
 
 It writes a Markdown page and one PNG (mean profiles with a ±1 sd band; the 10 - 5 difference of the means with its
@@ -55,6 +57,25 @@ def stages(tag, scale, case):
         a += float(r["aspect_ratio"])
         rows.append((a, float(r["runout_normalised"])))
     return rows
+
+
+def shape(prof, runout, theta_deg, dx):
+    """How far a deposit is from the wedge the relation assumes. prof: {x [m]: height [m]} (bins of dx); runout in
+    d_i; theta_s in degrees. Returns (area [d_i^2], wedge-equivalent angle [deg] = the angle of the wedge with this
+    area and this runout, atan(2A / L^2) with L = 1 + runout, the area above the theta_s wedge that ends at the toe
+    [d_i^2], the mean slope over the last 0.25 d_i before the toe [deg])."""
+    xs = sorted(prof)
+    h = [prof[x] / D_I for x in xs]
+    x = [v / D_I for v in xs]
+    area = sum(h) * dx / D_I
+    L = 1 + runout
+    t = math.tan(math.radians(theta_deg))
+    excess = sum(hh - max(0.0, t * (L - xx)) for xx, hh in zip(x, h)) * dx / D_I
+    # the height 0.25 d_i behind the toe, linearly between bins
+    xt = L - 0.25
+    ht = next((h[i] + (h[i + 1] - h[i]) * (xt - x[i]) / (x[i + 1] - x[i]) for i in range(len(x) - 1)
+               if x[i] <= xt <= x[i + 1]), float("nan"))
+    return area, math.degrees(math.atan(2 * area / L ** 2)), excess, math.degrees(math.atan(ht / 0.25))
 
 
 def sd(xs):
@@ -130,6 +151,17 @@ def main():
             out.append(f"| {r} | {m_ro:.3f} ± {s_ro:.3f} ({s_ro / math.sqrt(n):.3f}) | {m_th:.1f} ± {s_th:.1f} | "
                        f"{relation(m_th):.3f} | **{(m_ro / relation(m_th) - 1) * 100:+.1f}%** | "
                        f"{m_dev:+.1f} ± {s_dev / math.sqrt(n):.1f}% |")
+        out += ["", "Shape of the piles (mean ± sd over the runs). The relation assumes a wedge: then the wedge-equivalent "
+                "angle atan(2A / L²) (A the deposit area, L = d_i + Δd) equals the flank's θ_s, nothing lies above the "
+                "θ_s line that ends at the toe, and the toe meets the bed at θ_s. A pile fuller than its flank's wedge "
+                "runs shorter than the relation at θ_s says, by the excess area over its height.", "",
+                "| release | area A [d_i²] | θ_s (flank) [°] | wedge-equivalent angle [°] | area above the θ_s wedge "
+                "[d_i²] | mean slope over the last 0.25 d_i [°] |", "|---|---|---|---|---|---|"]
+        for r in RELEASES:
+            sh = [shape(P[(t, r)], S[(t, r)]["runout"], S[(t, r)]["theta"], dx) for t in ts]
+            cells = [f"{statistics.mean(v):.{p}f} ± {sd(v):.{p}f}" for v, p in zip(zip(*sh), (3, 1, 3, 1))]
+            out.append(f"| {r} | {cells[0]} | {statistics.mean(S[(t, r)]['theta'] for t in ts):.1f} | {cells[1]} | "
+                       f"{cells[2]} | {cells[3]} |")
         (a5, e5, _), (a10, e10, _) = means[(name, "5 steps")], means[(name, "10 steps")]
         e = math.sqrt(e5 ** 2 + e10 ** 2)
         out += ["", f"Mean runout, 10 against 5 steps: {a10 - a5:+.3f} d_i ({(a10 / a5 - 1) * 100:+.1f}%), standard "
