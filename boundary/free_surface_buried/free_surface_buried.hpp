@@ -1,11 +1,14 @@
 #pragma once
 /// Free-surface detection by density without the particles buried inside the material (He & Liang eq. 24, filtered).
-/// The paper's criterion rho_sum < beta rho0 names the candidates. A candidate is buried, and keeps its pressure, if
-/// (i) no particle within its kernel support has rho_sum < beta_surface rho0 (the clearly surface particles: a surface
-/// row has 0.76-0.86 rho0, a disordered interior no less than 0.92, docs/verification.md), and (ii) each of the eight
-/// 45-degree sectors around it holds a material or wall particle within the support. Within a kernel support of the
-/// surface the flags are exactly the paper's; deeper, a candidate is an interior particle whose neighbourhood happens
-/// to be a little sparse, and is left to the pressure equation.
+/// The paper's criterion rho_sum < beta rho0 names the candidates. A particle below beta_surface rho0 is always free
+/// surface (a surface row has 0.76-0.86 rho0, a disordered interior no less than 0.92, docs/verification.md: with
+/// beta = beta_surface this is the density criterion at 0.9). A candidate between the two thresholds is buried, and
+/// keeps its pressure, if (i) no particle within its kernel support lies below beta_surface rho0, and (ii) each of the
+/// eight 45-degree sectors around it holds a material or wall particle within the support. Within a kernel support of
+/// the surface the flags are exactly the paper's; deeper, such a candidate is an interior particle whose neighbourhood
+/// happens to be a little sparse, and is left to the pressure equation. A void inside the deposit (a particle below
+/// beta_surface rho0 with material all around) stays flagged: left to the pressure equation, such particles took 3-4
+/// times their overburden and a 10-step release blew up in its last stage (session 17's first version).
 ///
 /// Why: at h = 1.3 dx and the paper's beta = 0.99 the second row of a lattice sits 0.04% above the threshold, so any
 /// disorder flags particles inside the material and pins them to p = 0. Measured on the resting Table 2 deposits (26
@@ -34,8 +37,8 @@ class FreeSurfaceBuried : public FreeSurface {
   static void declare(ParamDecl& d) {
     d.real("beta", 0.99, "-", Range::open(0.0, 1.0), "candidates where rho_sum < beta rho0 (He & Liang eq. 24: 0.99)");
     d.real("beta_surface", 0.9, "-", Range::open(0.0, 1.0),
-           "particles below beta_surface rho0 mark the surface: a candidate within the kernel support of one keeps its "
-           "flag (0.9: under a disordered interior's 0.92, over a surface row's 0.76-0.86); <= beta");
+           "particles below beta_surface rho0 are free surface and mark it: a candidate within the kernel support of "
+           "one keeps its flag (0.9: under a disordered interior's 0.92, over a surface row's 0.76-0.86); <= beta");
   }
   explicit FreeSurfaceBuried(const Params& p) : beta_(p.real("beta")), beta_surface_(p.real("beta_surface")) {
     if (beta_surface_ > beta_) {
@@ -57,7 +60,7 @@ class FreeSurfaceBuried : public FreeSurface {
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t a = 0; a < sn; ++a) {
       const bool candidate = is_material(ps.kind[a]) && ps.rho_sum[a] < limit;
-      ps.free_surface[a] = candidate && !buried(P, static_cast<std::size_t>(a), support);
+      ps.free_surface[a] = marker_[a] || (candidate && !buried(P, static_cast<std::size_t>(a), support));
     }
   }
 

@@ -170,6 +170,24 @@ TEST(FreeSurfaceBuried, TheCornerBesideAWallRisingAboveTheSurfaceStaysSurface) {
     }
 }
 
+TEST(FreeSurfaceBuried, AVoidInsideTheMaterialStaysFlagged) {
+  // a strongly disordered block (jitter 0.3 dx) has interior particles below 0.9 rho0 with material all around:
+  // they stay free surface (beta_surface is a plain density criterion), only the 0.9-0.99 candidates are filtered
+  auto buried = make<Buried>("free_surface: {type: free_surface_buried}");
+  std::size_t deep_voids = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    Block b = block(0.3, seed);
+    const auto fb = flags(buried, b.s);
+    for (std::size_t a = 0; a < b.col.size(); ++a) {
+      if (!(b.s.particles.rho_sum[a] < 0.9 * kRho0)) continue;
+      EXPECT_EQ(fb[a], 1) << "seed " << seed << ": rho_sum " << b.s.particles.rho_sum[a] / kRho0 << " at column "
+                          << b.col[a] << " row " << b.row[a];
+      deep_voids += depth(b, a, false) >= 3;
+    }
+  }
+  EXPECT_GT(deep_voids, 0u) << "the case has no void inside the block";
+}
+
 TEST(FreeSurfaceBuried, RefusesThresholdsInTheWrongOrder) {
   try {
     make<Buried>("free_surface: {type: free_surface_buried, beta: 0.95, beta_surface: 0.97}");
