@@ -23,12 +23,10 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from deposit_creep import read_vtu  # noqa: E402
+from profile_scatter import RUNS, RELEASES, D_I  # noqa: E402
 from talus_machine import machine  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-RUNS = ROOT / "results" / "validation"
-D_I = 0.048
-RELEASES = {"5 steps": "t2_3", "10 steps": "t2_4"}
 BANDS = [(0, 1.5), (1.5, 3), (3, 6), (6, 12), (12, 1e9)]  # depth below the surface, in dx
 
 

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <random>
-#include <utility>
 #include <string>
 #include <vector>
 
@@ -31,6 +30,15 @@ F make(const std::string& yaml) {
   talus::ParamDecl d;
   F::declare(d);
   return F(talus::SceneInput::parse(yaml, "test.yaml").validate("free_surface", d, true));
+}
+
+/// pairs, kernel values and summation density of the particles as they stand (what detect() reads)
+void refresh(State& s) {
+  talus::kernel::CubicSpline kernel{talus::Params{}};
+  talus::NeighbourSearch search;
+  search.build(s.particles.x, s.domain, kernel.support_radius(s.h), s.pairs);
+  talus::sph::update_pair_geometry(s, kernel);
+  talus::sph::summation_density(s, kernel.value_at_zero(s.h));
 }
 
 struct Block {
@@ -69,11 +77,7 @@ Block block(Real jitter, unsigned seed, bool bed = false, bool stray = false) {
     b.col.push_back(-1);
     b.row.push_back(-1);
   }
-  talus::kernel::CubicSpline kernel{talus::Params{}};
-  talus::NeighbourSearch search;
-  search.build(s.particles.x, s.domain, kernel.support_radius(s.h), s.pairs);
-  talus::sph::update_pair_geometry(s, kernel);
-  talus::sph::summation_density(s, kernel.value_at_zero(s.h));
+  refresh(s);
   return b;
 }
 
@@ -156,11 +160,7 @@ TEST(FreeSurfaceBuried, TheCornerBesideAWallRisingAboveTheSurfaceStaysSurface) {
   for (int j = 0; j < kNy + 6; ++j)
     for (int i = 1; i <= 3; ++i)
       s.particles.add(Vec((0.5 - i) * kDx, (j + 0.5) * kDx), Vec::Zero(), kRho0 * kDx * kDx, kRho0, Kind::wall);
-  talus::kernel::CubicSpline kernel{talus::Params{}};
-  talus::NeighbourSearch search;
-  search.build(s.particles.x, s.domain, kernel.support_radius(s.h), s.pairs);
-  talus::sph::update_pair_geometry(s, kernel);
-  talus::sph::summation_density(s, kernel.value_at_zero(s.h));
+  refresh(s);
   auto buried = make<Buried>("free_surface: {type: free_surface_buried}");
   auto dens = make<Density>("free_surface: {type: free_surface_density, beta: 0.99}");
   const auto fb = flags(buried, s), fd = flags(dens, s);
