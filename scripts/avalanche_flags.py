@@ -38,7 +38,7 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from deposit_creep import read_vtu  # noqa: E402
-from profile_scatter import RUNS, RELEASES, D_I  # noqa: E402
+from profile_scatter import RUNS, RELEASES, D_I, height_at  # noqa: E402
 from talus_machine import machine  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -88,9 +88,7 @@ def stage_slopes(run):
         k, L = int(r["stage"]), 1 + float(r["runout_normalised"])
         prof = sorted((float(q["x"]) / D_I, float(q["height"]) / D_I)
                       for q in csv.DictReader(open(run / f"deposit_profile_stage_{k}.csv")) if float(q["x"]) >= 0)
-        xt = L - TOE
-        ht = next((h0 + (h1 - h0) * (xt - x0) / (x1 - x0) for (x0, h0), (x1, h1) in zip(prof, prof[1:])
-                   if x0 <= xt <= x1), float("nan"))
+        ht = height_at(prof, L - TOE)
         pts = np.array([(x, h) for x, h in prof if 0.3 <= x <= L - 0.4 and h > 0])
         flank = -np.polyfit(pts[:, 0], pts[:, 1], 1)[0] if len(pts) > 3 else float("nan")
         rows.append((k, math.degrees(math.atan(ht / TOE)), math.degrees(math.atan(flank)), L - 1))

@@ -45,6 +45,12 @@ def body_difference(a, b, dx):
     return abs(a.get(k, 0.0) - b.get(k, 0.0)), k
 
 
+def height_at(points, x):
+    """height at x of a profile given as points [(x, h)] sorted by x, linearly between them (nan outside)"""
+    return next((h0 + (h1 - h0) * (x - x0) / (x1 - x0) for (x0, h0), (x1, h1) in zip(points, points[1:])
+                 if x0 <= x <= x1), float("nan"))
+
+
 def mean(profiles):
     keys = set().union(*profiles)
     return {k: sum(p.get(k, 0.0) for p in profiles) / len(profiles) for k in keys}

@@ -25,7 +25,7 @@ It writes a Markdown page and one PNG (mean profiles with a ±1 sd band; the 10 
 import argparse, csv, datetime, json, math, os, pathlib, platform, statistics, sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from profile_scatter import RUNS, RELEASES, D_I, profile, difference, body_difference, mean  # noqa: E402
+from profile_scatter import RUNS, RELEASES, D_I, profile, difference, body_difference, mean, height_at  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 A = 3.0  # Table 2's total aspect ratio
@@ -73,8 +73,7 @@ def shape(prof, runout, theta_deg, dx):
     excess = sum(hh - max(0.0, t * (L - xx)) for xx, hh in zip(x, h)) * dx / D_I
     # the height 0.25 d_i behind the toe, linearly between bins
     xt = L - 0.25
-    ht = next((h[i] + (h[i + 1] - h[i]) * (xt - x[i]) / (x[i + 1] - x[i]) for i in range(len(x) - 1)
-               if x[i] <= xt <= x[i + 1]), float("nan"))
+    ht = height_at(list(zip(x, h)), xt)
     return area, math.degrees(math.atan(2 * area / L ** 2)), excess, math.degrees(math.atan(ht / 0.25))
 
 

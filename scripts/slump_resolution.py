@@ -27,6 +27,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from profile_scatter import height_at  # noqa: E402
 from talus_machine import machine  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -67,13 +68,8 @@ def measure(out):
     L = 1 + r["runout_normalised"]
     prof = sorted((float(q["x"]) / D_I, float(q["height"]) / D_I)
                   for q in csv.DictReader(open(out / "deposit_profile.csv")) if float(q["x"]) >= 0)
-
-    def height(xt):
-        return next((h0 + (h1 - h0) * (xt - x0) / (x1 - x0) for (x0, h0), (x1, h1) in zip(prof, prof[1:])
-                     if x0 <= xt <= x1), float("nan"))
-
-    return {"runout": r["runout_normalised"], "front01": math.degrees(math.atan(height(L - 0.1) / 0.1)),
-            "front025": math.degrees(math.atan(height(L - 0.25) / 0.25)), "wall": s["wall_time"]["total"]}
+    return {"runout": r["runout_normalised"], "front01": math.degrees(math.atan(height_at(prof, L - 0.1) / 0.1)),
+            "front025": math.degrees(math.atan(height_at(prof, L - 0.25) / 0.25)), "wall": s["wall_time"]["total"]}
 
 
 def ms(values, fmt="{:.3f}"):
