@@ -31,14 +31,13 @@ import csv
 import datetime
 import math
 import pathlib
-import statistics
 import sys
 
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from deposit_creep import read_vtu  # noqa: E402
-from profile_scatter import RUNS, RELEASES, D_I, height_at  # noqa: E402
+from profile_scatter import RUNS, RELEASES, D_I, height_at, mean_sd  # noqa: E402
 from talus_machine import machine  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -95,18 +94,19 @@ def stage_slopes(run):
     return rows
 
 
-def mean_sd(values, fmt):
-    if len(values) < 2:
-        return fmt.format(values[0])
-    return (fmt + " ± " + fmt).format(statistics.mean(values), statistics.stdev(values))
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scale", type=float, default=0.8)
     ap.add_argument("--ensemble", action="append", required=True, help='"NAME=TAG1,TAG2,..." (repeatable)')
     ap.add_argument("--out", default=str(ROOT / "docs" / "avalanche_flags.md"))
     args = ap.parse_args()
+    ensembles = []
+    for spec in args.ensemble:
+        name, _, tags = spec.partition("=")
+        tags = [t for t in tags.split(",") if t]
+        if not tags:
+            sys.exit(f"--ensemble {spec!r}: expected NAME=TAG1,TAG2,...")
+        ensembles.append((name, tags))
     n_across = max(8, int(round(32 * args.scale)))
     dx = D_I / n_across
     cmd = "/usr/bin/python3 scripts/avalanche_flags.py " + " ".join(
@@ -120,11 +120,7 @@ def main():
            "| ensemble | release | runs | flowing particles (frames) | flagged of them | toe particles | toe flagged "
            "| toe height [dx] | toe median speed [mm/s] |",
            "|---|---|---|---|---|---|---|---|---|"]
-    for spec in args.ensemble:
-        name, _, tags = spec.partition("=")
-        tags = [t for t in tags.split(",") if t]
-        if not tags:
-            sys.exit(f"--ensemble {spec!r}: expected NAME=TAG1,TAG2,...")
+    for name, tags in ensembles:
         for rel, case in RELEASES.items():
             rows = []
             for tag in tags:
@@ -142,11 +138,10 @@ def main():
             f"Front: mean slope of the last {TOE:g} d_i before the toe; flank: least-squares slope of the profile "
             f"from 0.3 d_i to 0.4 d_i behind the toe (stage deposits as recorded at rest). Mean ± sd over the runs.",
             "", "| ensemble | release | stage | runout [d_i] | front | flank |", "|---|---|---|---|---|---|"]
-    for spec in args.ensemble:
-        name, _, tags = spec.partition("=")
+    for name, tags in ensembles:
         for rel, case in RELEASES.items():
             per = {}
-            for tag in [t for t in tags.split(",") if t]:
+            for tag in tags:
                 for k, fr, fl, ro in stage_slopes(RUNS / f"scale{args.scale:g}_{tag}" / case):
                     per.setdefault(k, []).append((fr, fl, ro))
             for k in sorted(per):

@@ -12,7 +12,7 @@ docs/profile_scatter.md.
     python3 scripts/profile_scatter.py --scale 0.8 --realisations k8a8_1e-3,k8a8_1e-3_cfl0.25,k8a8_1e-3_cfl0.35 \
         --steps k8a8_1e-3,k8a8_5e-4,k8a8_2.5e-4,k8a8_1.25e-4
 """
-import argparse, csv, datetime, itertools, os, pathlib, platform, sys
+import argparse, csv, datetime, itertools, os, pathlib, platform, statistics, sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 RUNS = ROOT / "results" / "validation"
@@ -49,6 +49,16 @@ def height_at(points, x):
     """height at x of a profile given as points [(x, h)] sorted by x, linearly between them (nan outside)"""
     return next((h0 + (h1 - h0) * (x - x0) / (x1 - x0) for (x0, h0), (x1, h1) in zip(points, points[1:])
                  if x0 <= x <= x1), float("nan"))
+
+
+def mean_sd(values, fmt="{:.3f}"):
+    """'mean ± sd' of the values that are not nan ('–' if none, the value alone if one)"""
+    v = [x for x in values if x == x]
+    if not v:
+        return "–"
+    if len(v) == 1:
+        return fmt.format(v[0])
+    return (fmt + " ± " + fmt).format(statistics.mean(v), statistics.stdev(v))
 
 
 def mean(profiles):

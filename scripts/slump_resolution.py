@@ -27,7 +27,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from profile_scatter import height_at  # noqa: E402
+from profile_scatter import height_at, mean_sd  # noqa: E402
 from talus_machine import machine  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -72,15 +72,6 @@ def measure(out):
             "front025": math.degrees(math.atan(height_at(prof, L - 0.25) / 0.25)), "wall": s["wall_time"]["total"]}
 
 
-def ms(values, fmt="{:.3f}"):
-    v = [x for x in values if x == x]
-    if not v:
-        return "–"
-    if len(v) == 1:
-        return fmt.format(v[0])
-    return (fmt + " ± " + fmt).format(statistics.mean(v), statistics.stdev(v))
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--parts", default="0.4688,1", help="aspect ratios of the parts, comma-separated")
@@ -120,8 +111,8 @@ def main():
             ro = [x["runout"] for x in m]
             dev = 100 * (statistics.mean(ro) / (1.2 * a) - 1)
             md.append(f"| {a:g} | {n} | {round(a * n)} | {len(m)}{f' ({failed} failed)' if failed else ''} | "
-                      f"{ms(ro)} | {dev:+.1f}% | {ms([x['front01'] for x in m], '{:.1f}')}° | "
-                      f"{ms([x['front025'] for x in m], '{:.1f}')}° | "
+                      f"{mean_sd(ro)} | {dev:+.1f}% | {mean_sd([x['front01'] for x in m], '{:.1f}')}° | "
+                      f"{mean_sd([x['front025'] for x in m], '{:.1f}')}° | "
                       f"{statistics.median(x['wall'] for x in m):.0f} |")
     pathlib.Path(args.out).write_text("\n".join(md) + "\n")
     try:
