@@ -1,0 +1,191 @@
+#!/usr/bin/python3
+"""Table 2's 5- and 10-step releases of one realisation at several resolutions.
+
+Issue 5 asks whether the 5- and 10-step releases converge to the same pile (largest height difference at most two
+particle spacings) and whether that pile meets the slow-release relation Δd/d_i = sqrt(2a / tan θ_s) − 1 within 5%
+at its own θ_s (reference README §2). docs/slump_resolution.md shows that the first parts of both releases, collapsed
+alone, are not converged at 26 particles across d_i (the resolution of the 12-realisation ensemble). This script
+reads the finished Table 2 runs of one realisation (one --tag, i.e. one seed and one set of numerics) at several
+resolutions (results/validation/scaleS_TAG/t2_3 = 5 steps, t2_4 = 10 steps, made by
+`validate_paper.py --scale S --only table2 --releases 5,10 --tag TAG`) and reports, per resolution:
+
+- each release's final runout, θ_s, the relation at θ_s and the deviation, the deposit's area, the front slope
+  (mean slope of the last 0.25 d_i of the final profile) and the wall time;
+- the 5- against 10-step largest height difference (mm and particle spacings, where), and over the body (bins more
+  than 3 dx behind the shorter toe);
+- each release's profile against the same release at the next finer resolution (mm);
+- the runout after every stage against the area released so far.
+
+    /usr/bin/python3 scripts/table2_resolution.py --scales 0.8,1.25,1.625 --tag k8a8_1.25e-4_p0.02s1
+
+Writes docs/table2_resolution.md and docs/table2_resolution.png (command, machine, date on both); a run that is
+missing or unfinished is listed with the command that makes it. Needs numpy, matplotlib.
+"""
+import argparse
+import datetime
+import json
+import math
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from avalanche_flags import TOE, stage_slopes  # noqa: E402
+from profile_scatter import RUNS, RELEASES, D_I, body_difference, difference, height_at, profile  # noqa: E402
+from talus_machine import machine  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PARTS = {"5 steps": [1.0] + [0.5] * 4, "10 steps": [0.4688] + [0.2812] * 9}  # validate_paper.py's TABLE2 rows
+
+
+def across(scale):
+    return max(8, int(round(32 * scale)))  # validate_paper.py's sr_resolution()
+
+
+def load(scale, tag, release):
+    """the finished run's summary, final profile {x: h} and stages [(k, front, flank, runout)], or None"""
+    run = RUNS / f"scale{scale:g}_{tag}" / RELEASES[release]
+    s = run / "summary.json"
+    if not s.exists() or json.load(open(s)).get("status") != "finished":
+        return None
+    return json.load(open(s)), profile(tag, scale, RELEASES[release]), stage_slopes(run)
+
+
+def front_slope(prof, runout):
+    """mean slope [deg] of the last TOE d_i before the toe of a profile {x [m]: h [m]}"""
+    pts = sorted((x / D_I, h / D_I) for x, h in prof.items())
+    return math.degrees(math.atan(height_at(pts, 1 + runout - TOE) / TOE))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scales", default="0.8,1.25,1.625", help="validate_paper.py --scale values, coarse to fine")
+    ap.add_argument("--tag", default="k8a8_1.25e-4_p0.02s1")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "table2_resolution.md"))
+    args = ap.parse_args()
+    scales = [float(s) for s in args.scales.split(",")]
+    cmd = f"/usr/bin/python3 scripts/table2_resolution.py --scales {args.scales} --tag {args.tag}"
+    data = {(s, r): load(s, args.tag, r) for s in scales for r in RELEASES}
+    missing = [(s, r) for (s, r), d in data.items() if d is None]
+
+    md = ["# Table 2 at several resolutions: one realisation of the 5- and 10-step releases", "",
+          f"Command: `{cmd}`  ", f"Machine: {machine()}; date {datetime.date.today().isoformat()}.", "",
+          (__doc__.split("\n\n")[1]).replace("\n", " "), "",
+          f"Runs: `results/validation/scaleS_{args.tag}/`, Mohr–Coulomb 31°, d_i = {D_I} m, total a = 3.", ""]
+    if missing:
+        md += ["Missing or unfinished (made by `python3 scripts/validate_paper.py --scale S --only table2 --releases "
+               f"5,10 --tag {args.tag}` with the tag's `--set` options, see its page):", ""]
+        md += [f"- scale {s:g} ({across(s)} across), {r}" for s, r in missing] + [""]
+
+    md += ["## Final piles", "",
+           "| across | release | particles | Δd/d_i | θ_s [°] | relation at θ_s | deviation | A_dep/d_i² | front [°] | "
+           "steps | wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for s in scales:
+        for r in RELEASES:
+            d = data[(s, r)]
+            if d is None:
+                md.append(f"| {across(s)} | {r} | – | not run | | | | | | | |")
+                continue
+            summ, prof, _ = d
+            res = summ["results"]
+            ro, th, rel = res["runout_normalised"], res["slope_angle"], res["slow_release_runout_normalised"]
+            dxb = min(abs(a - b) for a, b in zip(sorted(prof), sorted(prof)[1:]))
+            area = sum(prof.values()) * dxb / D_I ** 2
+            md.append(f"| {across(s)} | {r} | {summ['particles']['material']} | {ro:.3f} | {th:.1f} | {rel:.3f} | "
+                      f"{(ro / rel - 1) * 100:+.1f}% | {area:.3f} | {front_slope(prof, ro):.1f} | {summ['steps']} | "
+                      f"{summ['wall_time']['total']:.0f} |")
+
+    md += ["", "## 5 against 10 steps, and each release against the next finer resolution", "",
+           "| across | dx [mm] | 5 vs 10: largest [mm] | [dx] | at x/d_i | body [dx] | "
+           "5 steps vs next finer [mm] | 10 steps vs next finer [mm] |", "|---|---|---|---|---|---|---|---|"]
+    for i, s in enumerate(scales):
+        dx = D_I / across(s)
+        p5, p10 = (data[(s, r)][1] if data[(s, r)] else None for r in RELEASES)
+        cells = ["–"] * 4
+        if p5 and p10:
+            d, x = difference(p5, p10)
+            b, _ = body_difference(p5, p10, dx)
+            cells = [f"{d * 1e3:.2f}", f"{d / dx:.2f}", f"{x / D_I:.2f}", f"{b / dx:.2f}"]
+        nxt = []
+        for r in RELEASES:
+            fine = data.get((scales[i + 1], r)) if i + 1 < len(scales) else None
+            if data[(s, r)] and fine:
+                # compare on the finer run's bins, the coarse profile interpolated
+                pc = sorted(data[(s, r)][1].items())
+                pf = fine[1]
+                h = {x: (height_at(pc, x) if height_at(pc, x) == height_at(pc, x) else 0.0) for x in pf}
+                nxt.append(f"{difference(h, pf)[0] * 1e3:.2f}")
+            else:
+                nxt.append("–")
+        md.append(f"| {across(s)} | {dx * 1e3:.2f} | " + " | ".join(cells + nxt) + " |")
+
+    nmax = max(len(p) for p in PARTS.values())
+    md += ["", "## Runout Δd/d_i after every stage, and the area released so far", "",
+           "| across | release | " + " | ".join(f"stage {k}" for k in range(1, nmax + 1)) + " |",
+           "|---|---|" + "---|" * nmax]
+    for s in scales:
+        for r in RELEASES:
+            d = data[(s, r)]
+            vals = {k: ro for k, _, _, ro in d[2]} if d else {}
+            md.append(f"| {across(s)} | {r} | " + " | ".join(f"{vals[k]:.3f}" if k in vals else "" for k in
+                                                            range(1, nmax + 1)) + " |")
+    for r, parts in PARTS.items():
+        cum = [sum(parts[:k]) for k in range(1, len(parts) + 1)]
+        md.append(f"| released a | {r} | " + " | ".join(f"{c:.3f}" for c in cum) + " |" * (nmax - len(cum) + 1))
+
+    fig, (ax1, ax3, ax2) = plt.subplots(1, 3, figsize=(15, 3.8))
+    xmax = 0.0
+    colours = plt.cm.viridis([i / max(1, len(scales) - 1) * 0.85 for i in range(len(scales))])
+    for s, c in zip(scales, colours):
+        for r, ls, mk in (("5 steps", "-", "o"), ("10 steps", "--", "s")):
+            d = data[(s, r)]
+            if d is None:
+                continue
+            pts = sorted(d[1].items())
+            ax1.plot([x / D_I for x, _ in pts], [h / D_I for _, h in pts], ls, color=c, lw=1.1,
+                     label=f"{across(s)} across, {r}")
+            xmax = max(xmax, max(x for x, h in pts if h > 0) / D_I)
+            cum = [sum(PARTS[r][:k]) for k, _, _, _ in d[2]]
+            ax2.plot(cum, [ro for _, _, _, ro in d[2]], ls, marker=mk, ms=3.5, color=c, lw=0.9,
+                     label=f"{across(s)} across, {r}")
+        if data[(s, "5 steps")] and data[(s, "10 steps")]:
+            p5, p10 = data[(s, "5 steps")][1], data[(s, "10 steps")][1]
+            xs = sorted(set(p5) | set(p10))
+            ax3.plot([x / D_I for x in xs], [(p5.get(x, 0.0) - p10.get(x, 0.0)) / (D_I / across(s)) for x in xs],
+                     color=c, lw=1, label=f"{across(s)} across")
+    for y in (-2, 2):
+        ax3.axhline(y, color="gray", ls=":", lw=1)
+    ax3.set_xlabel("x / d_i")
+    ax3.set_ylabel("(h_5 − h_10) / dx")
+    ax3.set_title("5- minus 10-step final height, in particle spacings (target ±2)", fontsize=9)
+    ax3.legend(fontsize=6)
+    aa = [0.3 + 0.05 * i for i in range(55)]
+    for th, ls in ((28.0, ":"), (31.0, "-.")):
+        ax2.plot(aa, [math.sqrt(2 * a / math.tan(math.radians(th))) - 1 for a in aa], ls, color="gray", lw=1,
+                 label=f"wedge relation, θ_s = {th:g}°")
+    ax1.set_xlabel("x / d_i")
+    ax1.set_ylabel("height / d_i")
+    for ax in (ax1, ax3):
+        ax.set_xlim(0, 1.05 * xmax if xmax > 0 else None)
+    ax1.set_ylim(0, None)
+    ax1.set_title("final profiles (half)", fontsize=9)
+    ax1.legend(fontsize=6)
+    ax2.set_xlabel("area released so far, a")
+    ax2.set_ylabel("runout Δd / d_i after the stage")
+    ax2.set_title("runout after every stage", fontsize=9)
+    ax2.legend(fontsize=6)
+    fig.text(0.01, 0.005, f"{cmd} — {machine()} — {datetime.date.today().isoformat()}", fontsize=5.5, color="gray")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    png = pathlib.Path(args.out).with_suffix(".png")
+    fig.savefig(png, dpi=130)
+    md += ["", f"![profiles and stage runouts]({png.name})", ""]
+    pathlib.Path(args.out).write_text("\n".join(md) + "\n")
+    print(f"wrote {args.out} and {png}")
+
+
+if __name__ == "__main__":
+    main()
