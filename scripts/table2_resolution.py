@@ -114,10 +114,11 @@ def main():
         for r in RELEASES:
             fine = data.get((scales[i + 1], r)) if i + 1 < len(scales) else None
             if data[(s, r)] and fine:
-                # compare on the finer run's bins, the coarse profile interpolated
+                # compare on the finer run's bins, the coarse profile interpolated (held at its end bins' values
+                # beyond its first and last bin centre)
                 pc = sorted(data[(s, r)][1].items())
                 pf = fine[1]
-                h = {x: (height_at(pc, x) if height_at(pc, x) == height_at(pc, x) else 0.0) for x in pf}
+                h = {x: pc[0][1] if x <= pc[0][0] else pc[-1][1] if x >= pc[-1][0] else height_at(pc, x) for x in pf}
                 nxt.append(f"{difference(h, pf)[0] * 1e3:.2f}")
             else:
                 nxt.append("–")
