@@ -37,22 +37,20 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from avalanche_flags import TOE, stage_slopes  # noqa: E402
 from profile_scatter import RUNS, RELEASES, D_I, body_difference, difference, height_at, profile  # noqa: E402
 from talus_machine import machine  # noqa: E402
+from validate_paper import TABLE2, slow_release, sr_across as across  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PARTS = {"5 steps": [1.0] + [0.5] * 4, "10 steps": [0.4688] + [0.2812] * 9}  # validate_paper.py's TABLE2 rows
-
-
-def across(scale):
-    return max(8, int(round(32 * scale)))  # validate_paper.py's sr_resolution()
+PARTS = {label: schedule for label, schedule in TABLE2 if label in RELEASES}  # the 5- and 10-step schedules
 
 
 def load(scale, tag, release):
     """the finished run's summary, final profile {x: h} and stages [(k, front, flank, runout)], or None"""
     run = RUNS / f"scale{scale:g}_{tag}" / RELEASES[release]
     s = run / "summary.json"
-    if not s.exists() or json.load(open(s)).get("status") != "finished":
+    summary = json.load(open(s)) if s.exists() else {}
+    if summary.get("status") != "finished":
         return None
-    return json.load(open(s)), profile(tag, scale, RELEASES[release]), stage_slopes(run)
+    return summary, profile(tag, scale, RELEASES[release]), stage_slopes(run)
 
 
 def front_slope(prof, runout):
@@ -166,7 +164,7 @@ def main():
     ax3.legend(fontsize=6)
     aa = [0.3 + 0.05 * i for i in range(55)]
     for th, ls in ((28.0, ":"), (31.0, "-.")):
-        ax2.plot(aa, [math.sqrt(2 * a / math.tan(math.radians(th))) - 1 for a in aa], ls, color="gray", lw=1,
+        ax2.plot(aa, [slow_release(a, th) for a in aa], ls, color="gray", lw=1,
                  label=f"wedge relation, θ_s = {th:g}°")
     ax1.set_xlabel("x / d_i")
     ax1.set_ylabel("height / d_i")

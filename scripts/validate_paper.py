@@ -316,8 +316,13 @@ def profile_difference(p1, p2):
     return max((abs(d1.get(k, 0.0) - d2.get(k, 0.0)) for k in keys), default=float("nan"))
 
 
+def sr_across(scale):
+    """particles across d_i of the slow-release scenes at a --scale"""
+    return max(8, int(round(32 * scale)))
+
+
 def sr_resolution():
-    return max(8, int(round(32 * ARGS.scale)))
+    return sr_across(ARGS.scale)
 
 
 def table2(md):
