@@ -16,6 +16,10 @@ resolutions (results/validation/scaleS_TAG/t2_3 = 5 steps, t2_4 = 10 steps, made
 - each release's profile against the same release at the next finer resolution (mm);
 - the runout after every stage against the area released so far.
 
+Where a 20-step release of the same realisation has been run (beyond the paper: `--releases 20`, results in
+t2_20), it is reported too, with its profile against the 10-step one: do the releases keep converging as the parts
+shrink from 10 to 20 steps?
+
     /usr/bin/python3 scripts/table2_resolution.py --scales 0.8,1.25,1.625 --tag k8a8_1.25e-4_p0.02s1
 
 Writes docs/table2_resolution.md and docs/table2_resolution.png (command, machine, date on both); a run that is
@@ -37,20 +41,23 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from avalanche_flags import TOE, stage_slopes  # noqa: E402
 from profile_scatter import RUNS, RELEASES, D_I, body_difference, difference, height_at, profile  # noqa: E402
 from talus_machine import machine  # noqa: E402
-from validate_paper import TABLE2, slow_release, sr_across as across  # noqa: E402
+from validate_paper import TABLE2, TABLE2_EXTRA, slow_release, sr_across as across  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PARTS = {label: schedule for label, schedule in TABLE2 if label in RELEASES}  # the 5- and 10-step schedules
+R20 = "20 steps"  # beyond the paper, optional
+PARTS[R20] = TABLE2_EXTRA["20"][1]
+CASE = dict(RELEASES, **{R20: "t2_20"})
 
 
 def load(scale, tag, release):
     """the finished run's summary, final profile {x: h} and stages [(k, front, flank, runout)], or None"""
-    run = RUNS / f"scale{scale:g}_{tag}" / RELEASES[release]
+    run = RUNS / f"scale{scale:g}_{tag}" / CASE[release]
     s = run / "summary.json"
     summary = json.load(open(s)) if s.exists() else {}
     if summary.get("status") != "finished":
         return None
-    return summary, profile(tag, scale, RELEASES[release]), stage_slopes(run)
+    return summary, profile(tag, scale, CASE[release]), stage_slopes(run)
 
 
 def front_slope(prof, runout):
@@ -67,8 +74,9 @@ def main():
     args = ap.parse_args()
     scales = [float(s) for s in args.scales.split(",")]
     cmd = f"/usr/bin/python3 scripts/table2_resolution.py --scales {args.scales} --tag {args.tag}"
-    data = {(s, r): load(s, args.tag, r) for s in scales for r in RELEASES}
-    missing = [(s, r) for (s, r), d in data.items() if d is None]
+    data = {(s, r): load(s, args.tag, r) for s in scales for r in CASE}
+    missing = [(s, r) for (s, r), d in data.items() if d is None and r in RELEASES]
+    shown = list(RELEASES) + ([R20] if any(data[(s, R20)] for s in scales) else [])
 
     md = ["# Table 2 at several resolutions: one realisation of the 5- and 10-step releases", "",
           f"Command: `{cmd}`  ", f"Machine: {machine()}; date {datetime.date.today().isoformat()}.", "",
@@ -83,7 +91,7 @@ def main():
            "| across | release | particles | Δd/d_i | θ_s [°] | relation at θ_s | deviation | A_dep/d_i² | front [°] | "
            "steps | wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in scales:
-        for r in RELEASES:
+        for r in shown:
             d = data[(s, r)]
             if d is None:
                 md.append(f"| {across(s)} | {r} | – | not run | | | | | | | |")
@@ -99,7 +107,9 @@ def main():
 
     md += ["", "## 5 against 10 steps, and each release against the next finer resolution", "",
            "| across | dx [mm] | 5 vs 10: largest [mm] | [dx] | at x/d_i | body [dx] | "
-           "5 steps vs next finer [mm] | 10 steps vs next finer [mm] |", "|---|---|---|---|---|---|---|---|"]
+           "5 steps vs next finer [mm] | 10 steps vs next finer [mm] |"
+           + (" 10 vs 20: largest [dx] | at x/d_i | body [dx] |" if R20 in shown else ""),
+           "|---|---|---|---|---|---|---|---|" + ("---|---|---|" if R20 in shown else "")]
     for i, s in enumerate(scales):
         dx = D_I / across(s)
         p5, p10 = (data[(s, r)][1] if data[(s, r)] else None for r in RELEASES)
@@ -120,19 +130,28 @@ def main():
                 nxt.append(f"{difference(h, pf)[0] * 1e3:.2f}")
             else:
                 nxt.append("–")
+        if R20 in shown:
+            p20 = data[(s, R20)][1] if data[(s, R20)] else None
+            if p10 and p20:
+                d, x = difference(p10, p20)
+                nxt += [f"{d / dx:.2f}", f"{x / D_I:.2f}", f"{body_difference(p10, p20, dx)[0] / dx:.2f}"]
+            else:
+                nxt += ["–"] * 3
         md.append(f"| {across(s)} | {dx * 1e3:.2f} | " + " | ".join(cells + nxt) + " |")
 
-    nmax = max(len(p) for p in PARTS.values())
+    nmax = max(len(PARTS[r]) for r in shown)
     md += ["", "## Runout Δd/d_i after every stage, and the area released so far", "",
            "| across | release | " + " | ".join(f"stage {k}" for k in range(1, nmax + 1)) + " |",
            "|---|---|" + "---|" * nmax]
     for s in scales:
-        for r in RELEASES:
+        for r in shown:
             d = data[(s, r)]
+            if d is None and r == R20:
+                continue
             vals = {k: ro for k, _, _, ro in d[2]} if d else {}
             md.append(f"| {across(s)} | {r} | " + " | ".join(f"{vals[k]:.3f}" if k in vals else "" for k in
                                                             range(1, nmax + 1)) + " |")
-    for r, parts in PARTS.items():
+    for r, parts in ((r, PARTS[r]) for r in shown):
         cum = [sum(parts[:k]) for k in range(1, len(parts) + 1)]
         md.append(f"| released a | {r} | " + " | ".join(f"{c:.3f}" for c in cum) + " |" * (nmax - len(cum) + 1))
 
@@ -140,7 +159,7 @@ def main():
     xmax = 0.0
     colours = plt.cm.viridis([i / max(1, len(scales) - 1) * 0.85 for i in range(len(scales))])
     for s, c in zip(scales, colours):
-        for r, ls, mk in (("5 steps", "-", "o"), ("10 steps", "--", "s")):
+        for r, ls, mk in (("5 steps", "-", "o"), ("10 steps", "--", "s"), (R20, ":", "^")):
             d = data[(s, r)]
             if d is None:
                 continue
@@ -156,11 +175,17 @@ def main():
             xs = sorted(set(p5) | set(p10))
             ax3.plot([x / D_I for x in xs], [(p5.get(x, 0.0) - p10.get(x, 0.0)) / (D_I / across(s)) for x in xs],
                      color=c, lw=1, label=f"{across(s)} across")
+        if data[(s, "10 steps")] and data[(s, R20)]:
+            p10, p20 = data[(s, "10 steps")][1], data[(s, R20)][1]
+            xs = sorted(set(p10) | set(p20))
+            ax3.plot([x / D_I for x in xs], [(p10.get(x, 0.0) - p20.get(x, 0.0)) / (D_I / across(s)) for x in xs],
+                     ":", color=c, lw=1, label=f"{across(s)} across, 10 − 20 steps")
     for y in (-2, 2):
         ax3.axhline(y, color="gray", ls=":", lw=1)
     ax3.set_xlabel("x / d_i")
-    ax3.set_ylabel("(h_5 − h_10) / dx")
-    ax3.set_title("5- minus 10-step final height, in particle spacings (target ±2)", fontsize=9)
+    ax3.set_ylabel("height difference / dx")
+    ax3.set_title("5 − 10 steps" + (" (solid), 10 − 20 steps (dotted)" if R20 in shown else "")
+                  + ", final height in particle spacings (target ±2)", fontsize=8)
     ax3.legend(fontsize=6)
     aa = [0.3 + 0.05 * i for i in range(55)]
     for th, ls in ((28.0, ":"), (31.0, "-.")):
