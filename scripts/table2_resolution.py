@@ -48,6 +48,7 @@ PARTS = {label: schedule for label, schedule in TABLE2 if label in RELEASES}  # 
 R20 = "20 steps"  # beyond the paper, optional
 PARTS[R20] = TABLE2_EXTRA["20"][1]
 CASE = dict(RELEASES, **{R20: "t2_20"})
+SUMMIT = 0.25  # [d_i] the summit region, left out in one column of the 20-step comparison
 
 
 def load(scale, tag, release):
@@ -107,9 +108,7 @@ def main():
 
     md += ["", "## 5 against 10 steps, and each release against the next finer resolution", "",
            "| across | dx [mm] | 5 vs 10: largest [mm] | [dx] | at x/d_i | body [dx] | "
-           "5 steps vs next finer [mm] | 10 steps vs next finer [mm] |"
-           + (" 10 vs 20: largest [dx] | at x/d_i | body [dx] |" if R20 in shown else ""),
-           "|---|---|---|---|---|---|---|---|" + ("---|---|---|" if R20 in shown else "")]
+           "5 steps vs next finer [mm] | 10 steps vs next finer [mm] |", "|---|---|---|---|---|---|---|---|"]
     for i, s in enumerate(scales):
         dx = D_I / across(s)
         p5, p10 = (data[(s, r)][1] if data[(s, r)] else None for r in RELEASES)
@@ -130,14 +129,25 @@ def main():
                 nxt.append(f"{difference(h, pf)[0] * 1e3:.2f}")
             else:
                 nxt.append("–")
-        if R20 in shown:
-            p20 = data[(s, R20)][1] if data[(s, R20)] else None
-            if p10 and p20:
-                d, x = difference(p10, p20)
-                nxt += [f"{d / dx:.2f}", f"{x / D_I:.2f}", f"{body_difference(p10, p20, dx)[0] / dx:.2f}"]
-            else:
-                nxt += ["–"] * 3
         md.append(f"| {across(s)} | {dx * 1e3:.2f} | " + " | ".join(cells + nxt) + " |")
+
+    if R20 in shown:
+        md += ["", "## 20 steps (beyond the paper) against 10 and 5 steps", "",
+               f"Largest height difference in particle spacings and where; also away from the summit (x ≥ {SUMMIT} "
+               "d_i), where the last, smallest part sits.", "",
+               f"| across | 10 vs 20 [dx] | at x/d_i | body [dx] | x ≥ {SUMMIT} d_i [dx] | at x/d_i | 5 vs 20 [dx] | at x/d_i |",
+               "|---|---|---|---|---|---|---|---|"]
+        for s in scales:
+            dx = D_I / across(s)
+            p5, p10, p20 = (data[(s, r)][1] if data[(s, r)] else None for r in (*RELEASES, R20))
+            if not (p10 and p20):
+                continue
+            d, x = difference(p10, p20)
+            off = {k: v for k, v in p10.items() if k >= SUMMIT * D_I}, {k: v for k, v in p20.items() if k >= SUMMIT * D_I}
+            do, xo = difference(*off)
+            c5 = [f"{difference(p5, p20)[0] / dx:.2f}", f"{difference(p5, p20)[1] / D_I:.2f}"] if p5 else ["–", "–"]
+            md.append(f"| {across(s)} | {d / dx:.2f} | {x / D_I:.2f} | {body_difference(p10, p20, dx)[0] / dx:.2f} | "
+                      f"{do / dx:.2f} | {xo / D_I:.2f} | " + " | ".join(c5) + " |")
 
     nmax = max(len(PARTS[r]) for r in shown)
     md += ["", "## Runout Δd/d_i after every stage, and the area released so far", "",
