@@ -47,7 +47,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 PARTS = {label: schedule for label, schedule in TABLE2 if label in RELEASES}  # the 5- and 10-step schedules
 R20 = "20 steps"  # beyond the paper, optional
 PARTS[R20] = TABLE2_EXTRA["20"][1]
-CASE = dict(RELEASES, **{R20: "t2_20"})
+CASE = dict(RELEASES, **{R20: "t2_20"})  # validate_paper.py names an extra release's run t2_<its --releases key>
 SUMMIT = 0.25  # [d_i] the summit region, left out in one column of the 20-step comparison
 
 
@@ -145,7 +145,8 @@ def main():
             d, x = difference(p10, p20)
             off = {k: v for k, v in p10.items() if k >= SUMMIT * D_I}, {k: v for k, v in p20.items() if k >= SUMMIT * D_I}
             do, xo = difference(*off)
-            c5 = [f"{difference(p5, p20)[0] / dx:.2f}", f"{difference(p5, p20)[1] / D_I:.2f}"] if p5 else ["–", "–"]
+            d5, x5 = difference(p5, p20) if p5 else (None, None)
+            c5 = [f"{d5 / dx:.2f}", f"{x5 / D_I:.2f}"] if p5 else ["–", "–"]
             md.append(f"| {across(s)} | {d / dx:.2f} | {x / D_I:.2f} | {body_difference(p10, p20, dx)[0] / dx:.2f} | "
                       f"{do / dx:.2f} | {xo / D_I:.2f} | " + " | ".join(c5) + " |")
 
@@ -180,16 +181,12 @@ def main():
             cum = [sum(PARTS[r][:k]) for k, _, _, _ in d[2]]
             ax2.plot(cum, [ro for _, _, _, ro in d[2]], ls, marker=mk, ms=3.5, color=c, lw=0.9,
                      label=f"{across(s)} across, {r}")
-        if data[(s, "5 steps")] and data[(s, "10 steps")]:
-            p5, p10 = data[(s, "5 steps")][1], data[(s, "10 steps")][1]
-            xs = sorted(set(p5) | set(p10))
-            ax3.plot([x / D_I for x in xs], [(p5.get(x, 0.0) - p10.get(x, 0.0)) / (D_I / across(s)) for x in xs],
-                     color=c, lw=1, label=f"{across(s)} across")
-        if data[(s, "10 steps")] and data[(s, R20)]:
-            p10, p20 = data[(s, "10 steps")][1], data[(s, R20)][1]
-            xs = sorted(set(p10) | set(p20))
-            ax3.plot([x / D_I for x in xs], [(p10.get(x, 0.0) - p20.get(x, 0.0)) / (D_I / across(s)) for x in xs],
-                     ":", color=c, lw=1, label=f"{across(s)} across, 10 − 20 steps")
+        for ra, rb, ls, what in (("5 steps", "10 steps", "-", ""), ("10 steps", R20, ":", ", 10 − 20 steps")):
+            if data[(s, ra)] and data[(s, rb)]:
+                pa, pb = data[(s, ra)][1], data[(s, rb)][1]
+                xs = sorted(set(pa) | set(pb))
+                ax3.plot([x / D_I for x in xs], [(pa.get(x, 0.0) - pb.get(x, 0.0)) / (D_I / across(s)) for x in xs],
+                         ls, color=c, lw=1, label=f"{across(s)} across{what}")
     for y in (-2, 2):
         ax3.axhline(y, color="gray", ls=":", lw=1)
     ax3.set_xlabel("x / d_i")
