@@ -276,6 +276,15 @@ TABLE2_EXTRA = {"20": ("20 steps (not in the paper)", [0.25] + [2.75 / 19] * 19)
 SLOW_NUMERICS = {"projection.source": "mixed", "time.dt_max": 2.5e-4}
 
 
+def slow_numerics_text():
+    """The slow-release numerics as the runs used them: a --set of the command overrides the study's value, and the
+    page says so; the further --set options of the command follow."""
+    parts = [f"`{k}` = {EXTRA_SETS[k]} (--set; the study's {v})" if k in EXTRA_SETS else f"`{k}` = {v}"
+             for k, v in SLOW_NUMERICS.items()]
+    others = [f"`{k}` = {v}" for k, v in EXTRA_SETS.items() if k not in SLOW_NUMERICS]
+    return ", ".join(parts) + (". Further --set options: " + ", ".join(others) if others else "")
+
+
 def slow_case(name, schedule, resolution, extra=None):
     sets = {"scene.column.width": D_SR, "scene.release": "symmetric", "scene.resolution": resolution,
             "scene.release_schedule": "[" + ", ".join(f"{x:g}" for x in schedule) + "]",
@@ -341,8 +350,8 @@ def table2(md):
     md += ["## Table 2 / Fig. 7: slowly released symmetric columns (Mohr–Coulomb 31°, total a = 3)", "",
            f"d_i = {D_SR} m (half-width), {res_n} particles across d_i; each part is added on the deposit at rest. "
            "θ_s: slope of the final flank between 10% and 90% of the largest height; relation "
-           "Δd/d_i = sqrt(2a/tan θ_s) − 1 (reference README §2). Numerics of the slow-release study: "
-           + ", ".join(f"`{k}` = {v}" for k, v in SLOW_NUMERICS.items()) + " (docs/granular.md, long settling).", "",
+           "Δd/d_i = sqrt(2a/tan θ_s) − 1 (reference README §2). Numerics of the slow-release study (docs/granular.md, "
+           "long settling): " + slow_numerics_text() + ".", "",
            "A_dep: area under the final deposit profile over d_i² (the released area is a = 3); "
            "relation with A_dep: sqrt(2 A_dep / tan θ_s) − 1, the same wedge relation with the area the deposit has.", "",
            "| release | stages | Δd/d_i | θ_s [°] | relation at θ_s | deviation | A_dep/d_i² | relation with A_dep | deviation | h_∞/d_i | particles | steps | simulated [s] | wall [s] | status |",
@@ -396,7 +405,7 @@ def fig8(md):
     md += ["## Fig. 8: sudden collapse against slow release (symmetric, Mohr–Coulomb 31°)", "",
            f"d_i = {D_SR} m (half-width), {res_n} particles across d_i; slow release: a first part of aspect ratio "
            "min(1, a), then parts of 0.5. Both the sudden and the slow runs use the numerics of the slow-release study: "
-           + ", ".join(f"`{k}` = {v}" for k, v in SLOW_NUMERICS.items()) + ".", "",
+           + slow_numerics_text() + ".", "",
            "| a | sudden Δd/d_i | slow Δd/d_i | gap (sudden/slow − 1) | θ_s slow [°] | relation at θ_s | A_dep/(a d_i²) slow | relation with A_dep | Lube | wall sudden [s] | wall slow [s] |",
            "|---|---|---|---|---|---|---|---|---|---|---|"]
     fig, ax = plt.subplots(figsize=(6, 4.5))
