@@ -214,48 +214,55 @@ struct Pruned {
 /// the separator after them (before them in the backward solve).
 struct Mic0 {
   std::vector<int> row_ptr, col, diag, group;
-  std::vector<double> lu, inv_diag;
+  std::vector<double> lu, inv_diag;  // lu: L (unit, strictly lower) and U in A's slots, then the sink slots
   std::vector<std::vector<int>> marks;  // one per interior group: the separator columns are shared between groups
 
   int interiors() const { return static_cast<int>(group.size()) - 2; }
   int threads() const { return team(interiors()); }
+  /// The sink slot of mark array g (see factorize_rows).
+  int sink(int g) const { return static_cast<int>(lu.size()) - interiors() + g; }
 
   bool factorize(const Pruned& A, double omega) {
     row_ptr = A.row_ptr;
     col = A.col;
     diag = A.diag;
-    lu = A.val;
     group = A.group;
     const int n = static_cast<int>(diag.size());
-    inv_diag.resize(static_cast<std::size_t>(n));
     const int ng = interiors();
+    // the factor's slots, then one sink slot of the dropped fill per interior group (concurrent rows)
+    lu.resize(A.val.size() + static_cast<std::size_t>(ng));
+    std::copy(A.val.begin(), A.val.end(), lu.begin());
+    inv_diag.resize(static_cast<std::size_t>(n));
     marks.resize(static_cast<std::size_t>(ng));
-    for (auto& m : marks) m.assign(static_cast<std::size_t>(n), -1);
+    for (int g = 0; g < ng; ++g) marks[g].assign(static_cast<std::size_t>(n), sink(g));
     int failed = 0;
 #pragma omp parallel for num_threads(threads()) schedule(static, 1) reduction(+ : failed) if (ng > 1)
     for (int g = 0; g < ng; ++g)
-      if (!factorize_rows(group[g], group[g + 1], omega, A.val, marks[g])) ++failed;
+      if (!factorize_rows(group[g], group[g + 1], omega, A.val, marks[g], sink(g))) ++failed;
     if (failed) return false;
-    return factorize_rows(group[ng], group[ng + 1], omega, A.val, marks[0]);
+    return factorize_rows(group[ng], group[ng + 1], omega, A.val, marks[0], sink(0));
   }
 
-  bool factorize_rows(int lo, int hi, double omega, const std::vector<double>& a, std::vector<int>& mark) {
+  bool factorize_rows(int lo, int hi, double omega, const std::vector<double>& a, std::vector<int>& mark, int sink) {
     for (int i = lo; i < hi; ++i) {
       if (diag[i] < 0) return false;
+      // mark[j]: the slot of column j in row i, or this mark array's sink slot for a column outside row i's
+      // pattern, so that the update below needs no data-dependent branch (with one, the factorisation of the a = 2
+      // collapse's matrices took 2.4x as long: 3.4 against 1.4 ms at 10k rows). The sink collects the dropped fill
+      // with the opposite sign: 0 - t1 - t2 - ... rounds exactly as the negated sum t1 + t2 + ..., so the factor
+      // is the same bit for bit.
       for (int q = row_ptr[i]; q < row_ptr[i + 1]; ++q) mark[col[q]] = q;
-      double dropped = 0.0;
+      double* const v = lu.data();
+      v[sink] = 0.0;
       for (int q = row_ptr[i]; q < diag[i]; ++q) {  // L_ik for k < i, in increasing k
         const int k = col[q];
-        const double lik = lu[q] * inv_diag[k];
-        lu[q] = lik;
-        for (int r = diag[k] + 1; r < row_ptr[k + 1]; ++r) {  // row k of U: U_kj, j > k
-          const int m = mark[col[r]];
-          if (m >= 0) lu[m] -= lik * lu[r];
-          else dropped += lik * lu[r];
-        }
+        const double lik = v[q] * inv_diag[k];
+        v[q] = lik;
+        for (int r = diag[k] + 1; r < row_ptr[k + 1]; ++r) v[mark[col[r]]] -= lik * v[r];  // row k of U: U_kj, j > k
       }
-      lu[diag[i]] -= omega * dropped;
-      for (int q = row_ptr[i]; q < row_ptr[i + 1]; ++q) mark[col[q]] = -1;
+      const double dropped = -v[sink];
+      v[diag[i]] -= omega * dropped;
+      for (int q = row_ptr[i]; q < row_ptr[i + 1]; ++q) mark[col[q]] = sink;
       const double pivot = lu[diag[i]];
       if (!(pivot > 1e-14 * std::abs(a[diag[i]])) || !std::isfinite(pivot)) return false;
       inv_diag[i] = 1.0 / pivot;
