@@ -1,5 +1,8 @@
 // talus — command-line front end: run a scene, compare variants of it, list modules, print module parameters.
 #include <unistd.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <boost/program_options.hpp>
@@ -10,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -484,9 +488,21 @@ std::string describe(const fs::filesystem_error& e) {
   return text + ": " + reason + (verb == "cannot access" && !op.empty() ? " (" + op + ")" : "");
 }
 
+/// Large blocks (pair lists, matrices, the neighbour search's buffers: megabytes per step at 10^5 particles) come from
+/// the heap and stay there when freed. glibc's default maps every block above its mmap threshold afresh and unmaps
+/// it on free, so each step faulted those pages in again; at 131k particles the dam break's neighbour search spent
+/// most of its time so (docs/performance.md, "Memory").
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_memory();
   try {
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) {

@@ -116,8 +116,11 @@ void sort_by_cell(std::span<const std::size_t> cell_of, std::size_t cells, std::
   for (const std::size_t c : cell_of) ++start[c + 1];
   std::partial_sum(start.begin(), start.end(), start.begin());
   items.resize(cell_of.size());
-  std::vector<std::size_t> next(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < cell_of.size(); ++i) items[next[cell_of[i]]++] = static_cast<Index>(i);
+  // start[c] is used as cell c's write cursor (it ends at the start of cell c + 1), then shifted back by one cell:
+  // no second array of the grid's size
+  for (std::size_t i = 0; i < cell_of.size(); ++i) items[start[cell_of[i]]++] = static_cast<Index>(i);
+  std::copy_backward(start.begin(), start.end() - 1, start.end());
+  start[0] = 0;
 }
 
 /// The distinct cell coordinates around c along one axis (at most 3).
