@@ -238,6 +238,10 @@ BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>())
     m.muelu_params = rcp(new ParameterList("muelu"));
     // Quiet unless the scene asks: MueLu's default verbosity prints the hierarchy at every set-up.
     m.muelu_params->set("verbosity", std::string("none"));
+    // Aggregation drops the couplings weaker than 0.05 of the diagonal's scale (MueLu's default 0: none): on the dam
+    // break's pressure matrices CG then needs 6.0 instead of 9.9 iterations at 8k particles and 7.8 instead of 15.0
+    // at 524k, with the cheaper hierarchy (README, "MueLu vs RILUK").
+    m.muelu_params->set("aggregation: drop tol", 0.05);
     merge_table(params.table("muelu"), &muelu::valid_parameters(), false, params, "muelu", *m.muelu_params);
     // Over several processes, Debian's 13.2 MueLu + Amesos2 KLU2 coarse solve returns a wrong coarse solution (with
     // "max levels": 1, i.e. KLU2 on the whole matrix, CG stalls at a relative residual of 0.25 on 2 processes;
