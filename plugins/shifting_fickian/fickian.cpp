@@ -24,7 +24,12 @@ void FickianOptions::declare(ParamDecl& d) {
               "part of the shift into the wall (along the kernel-weighted direction to its boundary neighbours) is "
               "removed, so that shifting does not carry it across (with boundary.penetration: contact)")
       .boolean("taylor_correction", true,
-               "carry velocity and pressure to the shifted position: f += dr . grad f (corrected gradient)");
+               "carry velocity and pressure to the shifted position: f += dr . grad f (corrected gradient)")
+      .choice("taylor_velocity", "bounded", {"bounded", "linear"},
+              "the velocity's Taylor correction dv_a = dr_a . grad v_a: bounded = each component kept within the "
+              "range of the particle's and its velocity neighbours' values (Barth & Jespersen 1989), so that a shift "
+              "out of the support (the tip of a jet) does not extrapolate a particle faster than all its neighbours "
+              "to a still larger speed; linear = as computed");
 }
 
 FickianOptions FickianOptions::parse(const Params& p) {
@@ -36,6 +41,7 @@ FickianOptions FickianOptions::parse(const Params& p) {
   o.surface = surf == "none" ? Surface::none : surf == "tangential" ? Surface::tangential : Surface::full;
   o.taylor = p.boolean("taylor_correction");
   o.walls_tangential = p.string("walls") == "tangential";
+  o.taylor_bounded = p.string("taylor_velocity") == "bounded";
   return o;
 }
 
@@ -121,6 +127,7 @@ void Fickian<Model>::shift(State& s, const ShiftInput& in) {
       // velocity gradient over the shear participants, renormalised over the same set; pressure over all
       Mat G = Mat::Zero(), Bv = Mat::Zero();
       Vec gp = Vec::Zero();
+      Vec lo = ps.v[a], hi = ps.v[a];  // range of the velocity over a and its velocity neighbours
       for (std::size_t q = P.offset[a]; q < P.offset[a + 1]; ++q) {
         const Index b = P.j[q];
         const Real Vb = ps.m[b] / ps.rho[b];
@@ -129,9 +136,17 @@ void Fickian<Model>::shift(State& s, const ShiftInput& in) {
         if (!in.shear_use[b]) continue;
         G.noalias() += Vb * (ps.v[b] - ps.v[a]) * P.gradW[q].transpose();
         Bv.noalias() -= Vb * P.xab[q] * P.gradW[q].transpose();
+        lo = lo.cwiseMin(ps.v[b]), hi = hi.cwiseMax(ps.v[b]);
       }
       const Real det = Bv.determinant();
-      if (std::abs(det) > 1e-3 * 0.5 * Bv.squaredNorm()) v_[a] += G * Bv.inverse() * dr_[a];
+      if (std::abs(det) > 1e-3 * 0.5 * Bv.squaredNorm()) {
+        Vec dv = G * Bv.inverse() * dr_[a];
+        // bounded: each component limited to the range lo..hi (Barth & Jespersen 1989). dv = sum_b w_b (v_b - v_a)
+        // gives v_a the coefficient 1 + g_a, g_a = -sum_b w_b; where the shift leaves the support (the tip of a
+        // jet) g_a > 0 and a particle faster than all its neighbours would be made faster still, step after step
+        if (opt_.taylor_bounded) dv = dv.cwiseMin(hi - ps.v[a]).cwiseMax(lo - ps.v[a]);
+        v_[a] += dv;
+      }
       if (!ps.free_surface[a]) p_[a] += gp.dot(dr_[a]);
     }
   }

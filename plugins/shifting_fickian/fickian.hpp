@@ -5,8 +5,9 @@
 /// with D = diffusion h^2 (lind2012) or D = shift_number h |v_a| dt (skillen2013, no shift at rest). Free-surface
 /// particles and material particles within the support of one are shifted along the surface only (normal
 /// n = L_a sum_b V_b grad W, Marrone et al. 2010), not at all, or like interior ones (`surface`). Velocity and
-/// pressure are carried to the new position, f += dr . grad f (`taylor_correction`). The sums use the pair data at
-/// x*, which differs from x^{n+1} by dt^2 |grad p| / (2 rho).
+/// pressure are carried to the new position, f += dr . grad f (`taylor_correction`), the velocity kept within the
+/// range of the particle's and its neighbours' velocities (`taylor_velocity`: bounded, Barth & Jespersen 1989).
+/// The sums use the pair data at x*, which differs from x^{n+1} by dt^2 |grad p| / (2 rho).
 #include <vector>
 
 #include "talus/params.hpp"
@@ -21,6 +22,7 @@ struct FickianOptions {
   enum class Surface { none, tangential, full } surface = Surface::tangential;
   bool walls_tangential = false;
   bool taylor = true;
+  bool taylor_bounded = true;  ///< taylor_velocity = bounded: velocity correction limited to the neighbours' range
   static void declare(ParamDecl& d);
   static FickianOptions parse(const Params& p);
 };

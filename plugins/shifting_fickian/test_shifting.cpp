@@ -1,5 +1,6 @@
 // The Fickian shifting models on a small lattice: a displaced particle is moved back towards the even spacing, at
-// rest only by lind2012 (skillen2013's D = A h |v| dt vanishes at rest), never by more than max_shift dx.
+// rest only by lind2012 (skillen2013's D = A h |v| dt vanishes at rest), never by more than max_shift dx; the
+// velocity's Taylor correction does not amplify an edge particle's deviation from its neighbours (taylor_velocity).
 #include <gtest/gtest.h>
 
 #include "fickian.hpp"
@@ -64,6 +65,36 @@ TEST(Shifting, Skillen2013IsZeroAtRestAndActsWhenMoving) {
   State moving = lattice(dx, Vec(0.3 * dx, 0), Vec(1.0, 0.0));
   shifting::Skillen2013Shifting sh2(params("skillen2013"));
   EXPECT_LT(shifted(sh2, moving, 1e-3).x(), 0.0);
+}
+
+/// The edge particle (8, 4) of the lattice, displaced by 0.3 dx into it and moving at 1.5 m/s against the others'
+/// 1 m/s: the shift pushes it back out, away from every neighbour, and returns its velocity after the shift.
+Vec edge_velocity_after_shift(const std::string& taylor_velocity) {
+  const Real dx = 0.01;
+  State s = lattice(dx, Vec::Zero(), Vec(1.0, 0.0));
+  const std::size_t edge = 8 * 9 + 4;
+  s.particles.x[edge] += Vec(-0.3 * dx, 0.0);
+  s.particles.v[edge] = Vec(1.5, 0.0);
+  kernel::CubicSpline k{Params{}};
+  NeighbourSearch search;
+  search.build(s.particles.x, s.domain, k.support_radius(s.h), s.pairs);
+  sph::update_pair_geometry(s, k, true);
+  sph::correct_gradients(s);
+  shifting::Lind2012Shifting sh(params("lind2012", ", taylor_velocity: " + taylor_velocity));
+  sh.setup(s, k);
+  std::vector<std::uint8_t> use(s.particles.size(), 1);
+  const Vec before = s.particles.x[edge];
+  sh.shift(s, ShiftInput{1e-3, k.support_radius(s.h), use, {}});
+  EXPECT_GT(s.particles.x[edge].x() - before.x(), 0.0) << "shifted out of the lattice";
+  return s.particles.v[edge];
+}
+
+TEST(Shifting, BoundedTaylorVelocityDoesNotAmplifyAnEdgeParticlesExcess) {
+  const Vec linear = edge_velocity_after_shift("linear");
+  const Vec bounded = edge_velocity_after_shift("bounded");
+  EXPECT_GT(linear.x(), 1.5 + 1e-3) << "the linear correction extrapolates the excess over the neighbours";
+  EXPECT_EQ(bounded.x(), 1.5) << "bounded: not beyond the largest velocity among it and its neighbours";
+  EXPECT_EQ(bounded.y(), 0.0);
 }
 
 }  // namespace
