@@ -7,5 +7,7 @@ scene: {type: dam_break, width: 0.146, resolution: 40, tank_length: 5, end_time_
 rheology: {type: newtonian, viscosity: 1.0e-3}
 boundary: {type: dummy_particles, layers: 3, slip: free_slip}
 free_surface: {type: free_surface_density, beta: 0.9}   # paper 0.99; 0.9 at h = 1.3 dx (docs/verification.md)
+# no shift into the bed below its first row (docs/verification.md); another model: --set 'shifting={type: none}'
+shifting: {type: skillen2013, walls: tangential}
 pressure_solver: {type: eigen}
 output: {interval: 0.02}
