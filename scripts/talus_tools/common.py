@@ -5,7 +5,9 @@ Pages and figures record the command that made them, the machine and the date (a
 defaults of its subcommand writes the committed page in docs/; a run with a --tag, a --set or another variant writes
 to the ignored results/pages/, so that it never replaces what docs/ shows.
 """
+import concurrent.futures
 import datetime
+import json
 import os
 import pathlib
 import platform
@@ -203,13 +205,42 @@ def talus_command(scene, out, sets, flags=("--plain", "--overwrite")):
 
 
 def run_talus(cmd, threads=1, log=None):
-    """Run a talus command with OMP_NUM_THREADS=threads, its output to `log` (a path) or discarded; the return code."""
+    """Run a talus command with OMP_NUM_THREADS=threads, its output to `log` (a path; its first line the command as
+    a shell line) or discarded; the return code."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     if log is None:
         return subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
     pathlib.Path(log).parent.mkdir(parents=True, exist_ok=True)
     with open(log, "w") as f:
+        f.write(f"$ OMP_NUM_THREADS={threads} {shlex.join(str(c) for c in cmd)}\n")
+        f.flush()
         return subprocess.run(cmd, env=env, stdout=f, stderr=subprocess.STDOUT).returncode
+
+
+def load_summary(out):
+    """OUT/summary.json of a run folder as a dict, or None when it is missing or unreadable."""
+    try:
+        return json.loads((pathlib.Path(out) / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def run_case(cmd, out, log, threads=1, rerun=False, reuse=lambda summary: summary is not None):
+    """Run the talus command `cmd`, whose output folder is `out`, with its output to `log`, unless `out` holds a
+    summary.json that `reuse(summary)` accepts (default: any) and not `rerun`. Returns the run's summary (None when
+    it wrote none)."""
+    s = load_summary(out)
+    if s is not None and reuse(s) and not rerun:
+        return s
+    run_talus(cmd, threads=threads, log=log)
+    return load_summary(out)
+
+
+def run_many(run, items, jobs):
+    """[run(item) for item in items], `jobs` of them at once (threads, each waiting on its own talus process), in
+    the order given: with jobs = 1 one after the other."""
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+        return list(ex.map(run, items))
 
 
 def require_talus():

@@ -24,9 +24,7 @@ Figures need Debian's python3-matplotlib (re-executed with /usr/bin/python3, or 
 `scripts/install-deps.sh --docs`, when missing).
 """
 import argparse
-import concurrent.futures
 import csv
-import json
 import math
 import sys
 
@@ -126,6 +124,23 @@ def mohr_coulomb(phi):
     return {"rheology.type": "mohr_coulomb", "rheology.friction_angle": phi}
 
 
+# Table 1's models by their --models name, in the page's order: (label, `talus run --set` options).
+MODELS = {f"MC{phi}": (f"MC {phi}°", mohr_coulomb(phi)) for phi in ref.TABLE1_MC_ANGLES}
+MODELS["muI"] = ("μ(I)", MU_I)
+
+
+def select_models(names):
+    """[(label, sets)] of the --models names `names` ("all" or comma-separated), in MODELS' order; exits naming the
+    valid names on an unknown one."""
+    if names == "all":
+        return list(MODELS.values())
+    wanted = set(_items(names))
+    unknown = wanted - set(MODELS)
+    if unknown:
+        sys.exit(f"--models: unknown {', '.join(sorted(unknown))}; valid: {', '.join(MODELS)}")
+    return [m for k, m in MODELS.items() if k in wanted]
+
+
 lube = ref.lube_runout
 slow_release = ref.slow_release_runout
 
@@ -139,14 +154,8 @@ class Case:
         return common.talus_command(SCENE, self.out, {**self.sets, **EXTRA_SETS})
 
     def run(self):
-        if (self.out / "summary.json").exists() and not ARGS.rerun:
-            return self.load()
-        common.run_talus(self.command(), threads=ARGS.threads, log=self.out.parent / f"{self.name}.log")
-        return self.load()
-
-    def load(self):
-        p = self.out / "summary.json"
-        return json.loads(p.read_text()) if p.exists() else None
+        return common.run_case(self.command(), self.out, self.out.parent / f"{self.name}.log", threads=ARGS.threads,
+                               rerun=ARGS.rerun)
 
 
 def collapse(name, a, h, particles, model_sets, model, angle=0.0, release="unidirectional", d=D_I, extra=None):
@@ -173,8 +182,7 @@ def row_text(s):
 
 
 def run_all(cases):
-    with concurrent.futures.ThreadPoolExecutor(max_workers=ARGS.jobs) as ex:
-        return list(ex.map(lambda c: c.run(), cases))
+    return common.run_many(lambda c: c.run(), cases, ARGS.jobs)
 
 
 def save(fig, md, stem, caption, dpi=130):
@@ -189,15 +197,8 @@ def save(fig, md, stem, caption, dpi=130):
 
 
 def fig5(md):
-    models = [("MC 31°", mohr_coulomb(31)), ("MC 33°", mohr_coulomb(33)), ("MC 37°", mohr_coulomb(37)),
-              ("MC 41°", mohr_coulomb(41)), ("μ(I)", MU_I)]
+    models = select_models(PART.models)
     key = lambda label: label.replace(' ', '').replace('°', '').replace('μ(I)', 'muI')
-    if PART.models != "all":
-        wanted = set(_items(PART.models))
-        unknown = wanted - {key(label) for label, _ in models}
-        if unknown:
-            sys.exit(f"--models: unknown {', '.join(sorted(unknown))}; valid: MC31, MC33, MC37, MC41, muI")
-        models = [(label, sets) for label, sets in models if key(label) in wanted]
     cases = [collapse(f"t1_a{a:.3f}_{key(label)}", a, h, n, sets, label) for a, h, n in TABLE1
              for label, sets in models]
     res = run_all(cases)
