@@ -3,7 +3,7 @@ import argparse
 import sys
 
 from . import __doc__ as PACKAGE_DOC
-from . import bench, dam_break, ensemble, plots, reference, table2_resolution, validate
+from . import bench, convergence, dam_break, ensemble, plots, reference, table2_resolution, validate
 
 RAW = argparse.RawDescriptionHelpFormatter
 
@@ -35,6 +35,7 @@ COMMANDS = [
     (table2_resolution.NAME, table2_resolution.HELP, table2_resolution.__doc__, table2_resolution.add_arguments,
      table2_resolution.main),
     (ensemble.NAME, ensemble.HELP, ensemble.__doc__, ensemble.add_arguments, ensemble.main),
+    (convergence.NAME, convergence.HELP, convergence.__doc__, convergence.add_arguments, convergence.main),
     ("bench", bench.HELP, bench.__doc__, {name: (h, bench.__doc__, add, main)
                                           for name, (h, add, main) in bench.SUBCOMMANDS.items()}, None),
     ("plot", "figures from finished runs: dam-break, bagnold, speed-error, runout", plots.__doc__, {

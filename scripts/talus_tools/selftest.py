@@ -142,6 +142,68 @@ class Pages(unittest.TestCase):
                 common.DOCS, common.PAGES = saved
 
 
+class Convergence(unittest.TestCase):
+    def test_observed_order_and_richardson_on_an_exact_sequence(self):
+        from .convergence import order_analysis
+        for p, c in ((1.0, 0.8), (2.0, -3.0), (1.37, 0.5)):
+            levels = [(n, 2.5 + c * n ** -p, 1e-6) for n in (16, 32, 64)]
+            o = order_analysis(levels)
+            self.assertAlmostEqual(o["p"], p, places=6)
+            self.assertAlmostEqual(o["finf"], 2.5, places=6)
+            self.assertEqual(o["verdict"], "converging")
+            self.assertAlmostEqual(o["finf1" if p == 1.0 else "finf2" if p == 2.0 else "finf"], 2.5, places=6)
+            # U is the larger change of f_inf under p -> 1, 2 (the se are negligible here)
+            self.assertAlmostEqual(o["U"], max(abs(2.5 - o["finf1"]), abs(2.5 - o["finf2"])), places=5)
+
+    def test_order_is_undefined_when_not_monotone_or_not_significant(self):
+        from .convergence import order_analysis
+        o = order_analysis([(16, 2.0, 0.01), (32, 2.2, 0.01), (64, 2.1, 0.01)])
+        self.assertEqual(o["verdict"], "not monotone")
+        self.assertNotEqual(o["p"], o["p"])  # nan
+        o = order_analysis([(16, 2.0, 0.01), (32, 2.2, 0.01), (64, 2.21, 0.01)])
+        self.assertTrue(o["verdict"].startswith("not significant"), o["verdict"])
+        self.assertNotEqual(o["finf"], o["finf"])
+        o = order_analysis([(16, 2.0, 0.01), (32, 2.1, 0.01), (64, 2.4, 0.01)])
+        self.assertLess(o["p"], 0)  # the differences grow: no extrapolation
+        self.assertEqual(o["verdict"], "differences grow")
+        self.assertNotEqual(o["finf"], o["finf"])
+
+    def test_order_standard_error_matches_a_finite_difference_propagation(self):
+        from .convergence import order_analysis
+        lv = [(16, 1.90, 0.02), (32, 2.10, 0.03), (64, 2.20, 0.015)]
+        o = order_analysis(lv)
+        var = 0.0
+        for i in range(3):  # numerical derivative of p with respect to each mean, times its se
+            h = 1e-7
+            up = [list(x) for x in lv]
+            up[i][1] += h
+            dp = (order_analysis([tuple(x) for x in up])["p"] - o["p"]) / h
+            var += (dp * lv[i][2]) ** 2
+        self.assertAlmostEqual(o["p_se"], var ** 0.5, places=4)
+
+    def test_convergence_routes_variants_to_results(self):
+        from . import convergence as cv
+        base = dict(cv.DEFAULTS, page=False)
+        study = lambda **k: cv.Study(types.SimpleNamespace(**dict(base, **k)), self.fail)
+        s = study()
+        self.assertTrue(s.committed)
+        self.assertEqual(s.figure("runout"), (common.DOCS / "convergence_runout.png", "convergence_runout.png"))
+        self.assertEqual(len(s.cases), 5 * 2 * 3 * 2)
+        self.assertEqual(sorted({c.model for c in s.cases}), ["MC31", "muI"])
+        for k in (dict(resolutions="16,32,64"), dict(seeds=2), dict(models="muI"), dict(table1=True),
+                  dict(tag="x", sets=["time.cfl=0.2"])):
+            v = study(**k)
+            self.assertFalse(v.committed, k)
+            self.assertEqual(v.figure("error")[0].parent, common.PAGES, k)
+        v = study(resolutions="16,32,64", page=True)
+        self.assertTrue(v.committed)
+        self.assertEqual(v.figure("error")[1], "convergence_res16-32-64_error.png")
+        flagship = next(c for c in s.cases if c.model == "muI" and c.n == 64 and c.f == 1 and c.k == 0).sets()
+        self.assertEqual(flagship["scene.resolution"], 64)  # the flagship as it is: no height, time step, seed
+        self.assertFalse({"scene.column.height", "time.dt_max", "scene.seed", "scene.perturbation"} & set(flagship))
+        self.assertEqual(len(study(table1=True).aspects), 6)
+
+
 class CommandLine(unittest.TestCase):
     def test_every_subcommand_has_help(self):
         from .__main__ import build_parser, subcommand_paths
