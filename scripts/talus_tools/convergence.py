@@ -25,7 +25,8 @@ Where the page goes: at the defaults, docs/convergence.md (the generated part be
 `<!-- talus-tools converge -->` and `<!-- /talus-tools converge -->`, replaced in place; the text around it is
 written by hand) and docs/convergence_runout.png, docs/convergence_error.png; any other option (ladder, time steps,
 members, models, aspect ratios, perturbation, --set with its --tag) writes results/pages/convergence_VARIANT.md and
-its figures, unless --page (untagged variants only) puts it into docs/.
+its figures, unless --page (untagged variants only) puts it into docs/ as well: the block
+`<!-- talus-tools converge_VARIANT -->` of docs/convergence.md and docs/convergence_VARIANT_*.png.
 """
 import math
 import statistics
@@ -62,7 +63,9 @@ RULES = [
     "standard errors (f_{N/r} enters both differences). p is *undefined* when the two differences differ in sign "
     "(not monotone) or either is not significant; a negative p means the differences grow (no convergence seen).",
     "",
-    "*Extrapolated value* (Richardson), only where p is defined and positive: f_∞ = f_N + (f_N − f_{N/r}) / (r^p − 1). "
+    "*Extrapolated value* (Richardson), only where p is defined and positive by more than "
+    f"{SIGNIFICANCE:g} of its standard errors (the differences shrink significantly): "
+    "f_∞ = f_N + (f_N − f_{N/r}) / (r^p − 1). "
     "Its uncertainty U = √(u_p² + u_s²): u_p, the larger change of f_∞ when p is replaced by 1 or by 2 (the order is "
     "not known better than that from three levels); u_s, the standard error of f_∞ at the observed p from those of "
     "f_N and f_{N/r}. Where no f_∞ is defined, the change from the next coarser resolution is the only measure, and "
@@ -188,6 +191,11 @@ class Study:
             out += f"_{a.tag}"
         return out
 
+    def title(self):
+        return (f"N = {', '.join(str(n) for n in self.resolutions)}; dt_max × {', '.join(f'{f:g}' for f in self.dt_factors)}"
+                f"; {self.args.seeds} member(s); {', '.join(MODELS[m][0] for m in self.models)}; a = "
+                f"{', '.join(f'{a:g}' for a in self.aspects)}" + (f"; {self.args.tag}" if self.args.tag else ""))
+
     def figure(self, what):
         """(path, link) of a figure."""
         name = f"convergence{'' if self.committed and not self.variant else self.suffix()}_{what}.png"
@@ -301,6 +309,9 @@ def order_analysis(levels):
     if p <= 0:
         out["verdict"] = "differences grow" + ("" if known else " (one member: significance not judged)")
         return out
+    if known and p < SIGNIFICANCE * out["p_se"]:
+        out["verdict"] = f"differences do not shrink significantly (p < {SIGNIFICANCE:g} se)"
+        return out
     g = r ** p - 1
     finf = ext(p)
     u_p = max(abs(finf - out["finf1"]), abs(finf - out["finf2"]))
@@ -357,7 +368,7 @@ def series_name(study, series):
 
 def page(study, data, command):
     args = study.args
-    md = ([] if study.committed else [f"# {TITLE}", ""]) + common.stamp_lines(command)
+    md = ([] if study.committed else [f"# {TITLE}", ""]) + [f"## {study.title()}", ""] + common.stamp_lines(command)
     md[-1:] = [f"{args.jobs} run(s) at once, {args.threads} OpenMP thread(s) each; wall times are of this machine as "
                "shared at the time (upper bounds).", ""]
     others = "member 1" if args.seeds == 2 else f"members 1–{args.seeds - 1}"
@@ -376,7 +387,7 @@ def page(study, data, command):
     verdicts = []
     for series, cells in data.items():
         model, a, f = series
-        md += [f"## {series_name(study, series)}", "",
+        md += [f"### {series_name(study, series)}", "",
                "| N | members | " + " | ".join(f"{lab}" for _, lab, _ in QUANTITIES) +
                " | change of Δd/d_i from N/2 | ratio to the previous change | particles | steps | wall [s] |",
                "|---|---|" + "---|" * len(QUANTITIES) + "---|---|---|---|---|"]
@@ -412,7 +423,7 @@ def page(study, data, command):
     # the time step
     if len(study.dt_factors) > 1:
         f0 = study.dt_factors[0]
-        md += [f"## The time step: dt_max = f × {study.dt_max:g} s against f = {f0:g}", "",
+        md += [f"### The time step: dt_max = f × {study.dt_max:g} s against f = {f0:g}", "",
                "Change of the ensemble mean, in % of the mean at f = " + f"{f0:g}" +
                ", and in standard errors of the difference.", "",
                "| model | a | N | f | " + " | ".join(lab for _, lab, _ in QUANTITIES) + " |",
@@ -421,9 +432,9 @@ def page(study, data, command):
             for a in study.aspects:
                 a = column(a)[0]
                 base = data.get((m, a, f0), {})
-                for f in study.dt_factors[1:]:
-                    other = data.get((m, a, f), {})
-                    for n in study.resolutions:
+                for n in study.resolutions:
+                    for f in study.dt_factors[1:]:
+                        other = data.get((m, a, f), {})
                         if n not in base or n not in other:
                             continue
                         cells = []
@@ -437,9 +448,32 @@ def page(study, data, command):
                                          else f"{(m1 / m0 - 1) * 100:+.1f}% (? se)")
                         md.append(f"| {MODELS[m][0]} | {a:g} | {n} | {f:g} | " + " | ".join(cells) + " |")
         md.append("")
+        fs = sorted(study.dt_factors, reverse=True)
+        if len(fs) >= 3:
+            md += ["Convergence in the time step at fixed N: the same rules with the levels dt_max × "
+                   + ", ".join(f"{f:g}" for f in fs) + " in place of the resolutions (the order p_t is that of "
+                   "dt_max; f_0 the value extrapolated to dt → 0).", "",
+                   "| model | a | N | quantity | " + " | ".join(f"f = {f:g}" for f in fs) +
+                   " | order p_t | verdict | f_0 ± U |", "|---|---|---|---|" + "---|" * len(fs) + "---|---|---|"]
+            for m in study.models:
+                for a in study.aspects:
+                    a = column(a)[0]
+                    for n in study.resolutions:
+                        cells = [data.get((m, a, f), {}).get(n) for f in fs]
+                        if any(c is None or not c["members"] for c in cells):
+                            continue
+                        for q, lab, _ in QUANTITIES:
+                            lv = [(1 / f, *c["stats"][q][:2]) for f, c in zip(fs, cells)]
+                            o = order_analysis(lv)
+                            pt = ((f"{o['p']:.2f} ± {o['p_se']:.2f}" if isnum(o["p_se"]) else f"{o['p']:.2f} ± ?")
+                                  if isnum(o["p"]) else "undefined")
+                            md.append(f"| {MODELS[m][0]} | {a:g} | {n} | {lab} | " +
+                                      " | ".join(pm(mm, s) for _, mm, s in lv) +
+                                      f" | {pt} | {o['verdict']} | {pm(o['finf'], o['U'])} |")
+            md.append("")
 
     # model error against discretisation error
-    md += ["## The runout against Lube et al. (2005): model error and discretisation error", "",
+    md += ["### The runout against Lube et al. (2005): model error and discretisation error", "",
            "| model | a | dt factor | Lube Δd/d_i | finest N | Δd/d_i at the finest N | f_∞ ± U | model error "
            "f_∞/Lube − 1 | discretisation error of the finest N | at the finest N against Lube |",
            "|---|---|---|---|---|---|---|---|---|---|"]
@@ -523,7 +557,7 @@ def figures(study, data, verdicts, command, md):
             ys = [abs(m - pm_) for (_, m, _), (_, pm_, _) in zip(lv[1:], lv)]
             es = [quad(s, ps) if isnum(quad(s, ps)) else 0 for (_, _, s), (_, _, ps) in zip(lv[1:], lv)]
             if xs:
-                ax.errorbar(xs, ys, yerr=[[min(e, y * 0.999) for e, y in zip(es, ys)], es], color=c, marker=mk,
+                ax.errorbar(xs, ys, yerr=[[min(e, y * 0.9) for e, y in zip(es, ys)], es], color=c, marker=mk,
                             ls=ls, ms=4, capsize=2, lw=1, label=f"|f_N − f_N/2|, {series_name(study, series)}")
                 anchor = anchor or (xs[0], ys[0])
             if isnum(o["finf"]):
@@ -538,7 +572,8 @@ def figures(study, data, verdicts, command, md):
         ax.set_yscale("log")
         ax.set_xlabel("N (particles across d_i)")
         ax.set_ylabel(f"{lab}: change / error")
-        ax.set_title(f"{lab}: change from N/2 (filled), error against f_∞ (open)", fontsize=8)
+        ax.set_title(f"{lab}: |change from N/2| ± se (filled; lower bars cut at 0.1×), |error against f_∞| "
+                     "(open)", fontsize=7)
     axes[0][0].legend(fontsize=5.5)
     fig.tight_layout(rect=(0, common.stamp(fig, command), 1, 1))
     path, link = study.figure("error")
@@ -612,8 +647,9 @@ def main(args, ap):
     figures(study, data, verdicts, command, md)
     if study.committed:
         path = common.DOCS / "convergence.md"
-        common.write_block(path, BLOCK, md, TITLE)
-        print(f"wrote the {BLOCK} block in {path}")
+        block = BLOCK + study.suffix()
+        common.write_block(path, block, md, TITLE)
+        print(f"wrote the {block} block in {path}")
     else:
         path = common.page_path(f"convergence{study.suffix()}.md", False)
         path.write_text("\n".join(md) + "\n")

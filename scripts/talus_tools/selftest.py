@@ -163,6 +163,10 @@ class Convergence(unittest.TestCase):
         o = order_analysis([(16, 2.0, 0.01), (32, 2.2, 0.01), (64, 2.21, 0.01)])
         self.assertTrue(o["verdict"].startswith("not significant"), o["verdict"])
         self.assertNotEqual(o["finf"], o["finf"])
+        o = order_analysis([(16, 2.0, 0.01), (32, 2.1, 0.01), (64, 2.19, 0.01)])  # shrinking, within the noise
+        self.assertTrue(o["verdict"].startswith("differences do not shrink significantly"), o["verdict"])
+        self.assertGreater(o["p"], 0)
+        self.assertNotEqual(o["finf"], o["finf"])
         o = order_analysis([(16, 2.0, 0.01), (32, 2.1, 0.01), (64, 2.4, 0.01)])
         self.assertLess(o["p"], 0)  # the differences grow: no extrapolation
         self.assertEqual(o["verdict"], "differences grow")

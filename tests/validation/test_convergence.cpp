@@ -1,0 +1,62 @@
+// Refinement of the flagship collapse (examples/collapse/column_collapse.yaml: a = 1.999, mu(I), the lattice start,
+// the default time step) at 16, 32 and 64 particles across d_i, one thread each (docs/convergence.md has the study
+// with ensembles, two time steps and Mohr-Coulomb: `scripts/talus-tools converge`).
+//
+// What is asserted. A comparison with an experiment means something only when the numerical uncertainty is well
+// below the experimental one (ASME V&V 20-2009; Roache 1998, "Verification and Validation in Computational Science
+// and Engineering"): the runout is validated against Lube et al. (2005), whose fits hold between materials and
+// set-ups within about +-15% (talus_tools/reference.py, LUBE_BAND). So refining from 32 to 64 across, the resolution
+// at which Table 1 is judged, must move the runout by less than that band; otherwise the comparison at 64 across
+// would be a statement about the resolution, not about the rheology.
+//
+// What is not asserted, and why. A convergent discretisation in its asymptotic range has shrinking differences,
+// |f_64 - f_32| < |f_32 - f_16|. The ensembles of docs/convergence.md (three realisations per resolution, 2026-12-23)
+// do not show it for the runout: mu(I) changes by +0.129 +- 0.050 from 16 to 32 and +0.130 +- 0.031 from 32 to 64
+// (ratio 1.01), Mohr-Coulomb 31 deg by +0.335 +- 0.115 and +0.410 +- 0.112; the final height's changes grow too. The
+// lattice start alone shows 0.231 then 0.104, but its 16-across run lies 1.1 standard deviations of the run-to-run
+// scatter below its ensemble's mean, so that ratio is one realisation's, not the scheme's. The test prints the
+// differences and their ratio; the assertion waits for a scheme whose ensembles converge.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "validation_run.hpp"
+
+using talus::validation::run_example;
+
+namespace {
+
+// Lube et al. (2005): their fits hold within about +-15% between materials and set-ups (reference.py, LUBE_BAND).
+constexpr double kExperimentalBand = 0.15;
+
+TEST(Convergence, RefiningTheFlagshipFrom32To64AcrossMovesItsRunoutLessThanTheExperimentalBand) {
+  std::map<int, double> runout, height, rest;
+  for (const int n : {16, 32, 64}) {
+    const auto r = run_example("examples/collapse/column_collapse.yaml",
+                               {"scene.resolution=" + std::to_string(n), "output.vtk=false"},
+                               "convergence_" + std::to_string(n));
+    ASSERT_EQ(r.exit_code, 0) << "see " << r.dir;
+    ASSERT_EQ(r.summary["status"], "finished") << r.summary["reason"];
+    ASSERT_TRUE(r.summary["results_final"].get<bool>());
+    EXPECT_EQ(r.summary["mass"]["final"].get<double>(), r.summary["mass"]["initial"].get<double>());
+    runout[n] = r.result("runout_normalised");
+    height[n] = r.result("final_height_normalised");
+    rest[n] = r.result("time_to_rest");
+    ASSERT_TRUE(std::isfinite(runout[n]) && runout[n] > 0) << n << " across";
+    std::printf("[ info ] %2d across: runout %.4f d_i, final height %.4f d_i, time to rest %.4f s, %.1f s wall\n", n,
+                runout[n], height[n], rest[n], r.summary["wall_time"]["total"].get<double>());
+    talus::validation::remove_run(r);
+  }
+  for (const auto& [name, f] : {std::pair{"runout", runout}, std::pair{"final height", height},
+                                std::pair{"time to rest", rest}}) {
+    const double d1 = f.at(32) - f.at(16), d2 = f.at(64) - f.at(32);
+    std::printf("[ info ] %s: 16 -> 32 %+.4f, 32 -> 64 %+.4f, ratio %.2f%s\n", name, d1, d2, std::abs(d2 / d1),
+                d1 * d2 > 0 && std::abs(d2) < std::abs(d1) ? "" : " (the differences do not shrink)");
+  }
+  const double change = std::abs(runout.at(64) - runout.at(32)) / runout.at(64);
+  EXPECT_LT(change, kExperimentalBand) << "refining from 32 to 64 across moves the runout by " << 100 * change
+                                       << "%, more than the +-15% within which Lube et al.'s fits hold";
+}
+
+}  // namespace
