@@ -47,8 +47,10 @@ FLAGSHIP_HEIGHT = 0.1663   # h_i of examples/collapse/column_collapse.yaml [m] (
 FLAGSHIP_A = 1.999
 DEFAULTS = {"resolutions": "16,32,64,128,256", "dt_factors": "1,0.25", "seeds": 3, "models": "muI,MC31",
             "aspect": None, "table1": False, "perturbation": 0.02, "tag": "", "sets": []}
-QUANTITIES = [("runout_normalised", "Δd/d_i", "runout"), ("final_height_normalised", "h_∞/d_i", "height"),
-              ("time_to_rest", "t_rest [s]", "time to rest")]
+THICKNESS = 0.1      # [d_i] the deposit thickness that defines the second front (above 16-across's dx, 0.0625 d_i)
+FRONT = "front_at_thickness_normalised"
+QUANTITIES = [("runout_normalised", "Δd/d_i", "runout"), (FRONT, f"Δd_{THICKNESS:g}/d_i", "front"),
+              ("final_height_normalised", "h_∞/d_i", "height"), ("time_to_rest", "t_rest [s]", "time to rest")]
 SIGNIFICANCE = 2.0   # a difference counts when it exceeds this many standard errors (about 95%)
 BLOCK = NAME
 TITLE = "Convergence: the column collapse against resolution and time step"
@@ -72,6 +74,13 @@ RULES = [
     "it bounds the error of the coarser of the two from below (when the convergence is monotone), not that of the "
     "finer one (which is that change × 1 / (r^p − 1): the change itself at p = 1). f_∞ at p = 1 and p = 2 is listed "
     "beside it for reference.",
+    "",
+    f"*Two fronts.* Δd/d_i is Talus's runout: the outermost material particle's centre + dx/2 (a group of at most "
+    f"three particles more than 2h ahead discarded), the tip of a tongue one particle thick. Δd_{THICKNESS:g}/d_i is "
+    f"the front of the deposit where it is {THICKNESS:g} d_i thick: the last x at which the final profile "
+    "(deposit_profile.csv) falls through that height, linearly between its bins, minus d_i, over d_i. The "
+    f"threshold lies above the coarsest particle spacing of the ladder (d_i / 16 = 0.0625 d_i), so every resolution "
+    "resolves it; the difference of the two fronts is the length of the thin tongue.",
     "",
     "*Model against discretisation error* (runout only): Lube et al. (2005) give Δd/d_i = 1.2 a (a ≲ 1.8) and "
     "1.9 a^(2/3) (a ≳ 2.8), the larger in between, a band of about ±15% between materials; the model error is "
@@ -335,6 +344,17 @@ def pm(m, s, d=3):
 # The page
 # ---------------------------------------------------------------------------------------------------------------------
 
+def thickness_front(run_dir, thickness=THICKNESS):
+    """(x − d_i) / d_i at the last x where the final profile falls from at least `thickness` d_i below it (linear
+    between bins; nan without a profile or a crossing)."""
+    rows = sorted(runs.half_profile(runs.read_profile(run_dir / "deposit_profile.csv")))
+    ht, out = thickness * D_I, NAN
+    for (x0, h0), (x1, h1) in zip(rows, rows[1:]):
+        if h0 >= ht > h1:
+            out = (x0 + (x1 - x0) * (h0 - ht) / (h0 - h1)) / D_I - 1
+    return out
+
+
 def collect(study, results):
     """{series: {N: {"members": [summaries], "stats": {key: (mean, se, n)}, ...}}} over the finished runs."""
     data = {}
@@ -342,6 +362,7 @@ def collect(study, results):
         s = results.get(c.out)
         cell = data.setdefault(c.series, {}).setdefault(c.n, {"members": [], "missing": [], "unfinished": []})
         if runs.finished(s):
+            s.setdefault("results", {})[FRONT] = thickness_front(c.out)
             cell["members"].append(s)
         elif s is None:
             cell["missing"].append(c)
@@ -474,11 +495,14 @@ def page(study, data, command):
 
     # model error against discretisation error
     md += ["### The runout against Lube et al. (2005): model error and discretisation error", "",
-           "| model | a | dt factor | Lube Δd/d_i | finest N | Δd/d_i at the finest N | f_∞ ± U | model error "
+           "Lube et al.'s runout is the farthest extent of the deposit; the table gives it against both fronts.", "",
+           "| model | a | dt factor | front | Lube Δd/d_i | finest N | at the finest N | f_∞ ± U | model error "
            "f_∞/Lube − 1 | discretisation error of the finest N | at the finest N against Lube |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
-    for series, key, o, lv in verdicts:
-        if key != "runout_normalised" or not lv:
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    labels = {k: lab for k, lab, _ in QUANTITIES}
+    for series, key, o, lv in sorted(verdicts, key=lambda v: (v[0][0], v[0][1], study.dt_factors.index(v[0][2]),
+                                                                v[1] != "runout_normalised")):
+        if key not in ("runout_normalised", FRONT) or not lv:
             continue
         model, a, f = series
         lube = ref.lube_runout(a)
@@ -488,8 +512,14 @@ def page(study, data, command):
             de = f"{(mm / o['finf'] - 1) * 100:+.1f}%"
         else:
             me = "not separable (no f_∞)"
-            de = (f"unknown; the change from N/2 is {(mm / lv[-2][1] - 1) * 100:+.1f}%" if len(lv) > 1 else "–")
-        md.append(f"| {MODELS[model][0]} | {a:g} | {f:g} | {lube:.3f} | {n} | {mm:.3f} | {pm(o['finf'], o['U'])} | "
+            de = "–"
+            if len(lv) > 1:
+                ch, se = mm / lv[-2][1] - 1, quad(lv[-1][2], lv[-2][2]) / lv[-2][1]
+                de = (f"unknown; the change from N/2 is {ch * 100:+.1f}%" +
+                      (f" ± {se * 100:.1f}%" + (" (within the scatter)" if abs(ch) < SIGNIFICANCE * se else "")
+                       if isnum(se) else ""))
+        md.append(f"| {MODELS[model][0]} | {a:g} | {f:g} | {labels[key]} | {lube:.3f} | {n} | {mm:.3f} | "
+                  f"{pm(o['finf'], o['U'])} | "
                   f"{me} | {de} | {(mm / lube - 1) * 100:+.1f}% |")
     md.append("")
 
