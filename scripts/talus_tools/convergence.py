@@ -456,7 +456,7 @@ def page(study, data, command):
                 for n in study.resolutions:
                     for f in study.dt_factors[1:]:
                         other = data.get((m, a, f), {})
-                        if n not in base or n not in other:
+                        if not (base.get(n, {}).get("members") and other.get(n, {}).get("members")):
                             continue
                         cells = []
                         for q, _, _ in QUANTITIES:
