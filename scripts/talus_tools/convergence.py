@@ -546,8 +546,8 @@ def figures(study, data, verdicts, command, md):
                             lines[study.dt_factors.index(series[2]) % len(lines)])
     order = {(s, k): (o, lv) for s, k, o, lv in verdicts}
 
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(5.0 * len(QUANTITIES), 4.4), squeeze=False)
-    for ax, (key, lab, _) in zip(axes[0], QUANTITIES):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8.4), squeeze=False)
+    for ax, (key, lab, _) in zip(axes.flat, QUANTITIES):
         for series in data:
             o, lv = order[(series, key)]
             if not lv:
@@ -569,7 +569,7 @@ def figures(study, data, verdicts, command, md):
         ax.set_ylabel(lab)
         ax.set_xlim(left=-0.002)
         ax.set_title(f"{lab}: ensemble mean ± se; ★ f_∞ ± U", fontsize=8)
-    axes[0][0].legend(fontsize=6)
+    axes[0][0].legend(fontsize=7)
     fig.tight_layout(rect=(0, common.stamp(fig, command), 1, 1))
     path, link = study.figure("runout")
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -577,8 +577,8 @@ def figures(study, data, verdicts, command, md):
     plt.close(fig)
     md += [f"![runout, height and time to rest against 1/N]({link})", ""]
 
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(5.0 * len(QUANTITIES), 4.4), squeeze=False)
-    for ax, (key, lab, _) in zip(axes[0], QUANTITIES):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8.4), squeeze=False)
+    for ax, (key, lab, _) in zip(axes.flat, QUANTITIES):
         anchor = None
         for series, cells in data.items():
             o, lv = order[(series, key)]
@@ -604,7 +604,7 @@ def figures(study, data, verdicts, command, md):
         ax.set_ylabel(f"{lab}: change / error")
         ax.set_title(f"{lab}: |change from N/2| ± se (filled; lower bars cut at 0.1×), |error against f_∞| "
                      "(open)", fontsize=7)
-    axes[0][0].legend(fontsize=5.5)
+    axes[0][0].legend(fontsize=6)
     fig.tight_layout(rect=(0, common.stamp(fig, command), 1, 1))
     path, link = study.figure("error")
     fig.savefig(path, dpi=130)
