@@ -67,7 +67,7 @@ RULES = [
     "",
     "*Extrapolated value* (Richardson), only where p is defined and positive by more than "
     f"{SIGNIFICANCE:g} of its standard errors (the differences shrink significantly): "
-    "f_∞ = f_N + (f_N − f_{N/r}) / (r^p − 1). "
+    "f_∞ = f_N + (f_N − f_{N/r}) / (r^p − 1); none where a level has a single member (its scatter unknown). "
     "Its uncertainty U = √(u_p² + u_s²): u_p, the larger change of f_∞ when p is replaced by 1 or by 2 (the order is "
     "not known better than that from three levels); u_s, the standard error of f_∞ at the observed p from those of "
     "f_N and f_{N/r}. Where no f_∞ is defined, the change from the next coarser resolution is the only measure, and "
@@ -316,17 +316,20 @@ def order_analysis(levels):
     if known:
         out["p_se"] = math.sqrt((s1 * (1 / d1 + 1 / d2)) ** 2 + (s0 / d1) ** 2 + (s2 / d2) ** 2) / lr
     if p <= 0:
-        out["verdict"] = "differences grow" + ("" if known else " (one member: significance not judged)")
+        out["verdict"] = "differences grow" + ("" if known else " (a level with one member: significance not judged)")
         return out
-    if known and p < SIGNIFICANCE * out["p_se"]:
+    if not known:
+        out["verdict"] = "a level with one member: significance not judged, no extrapolation"
+        return out
+    if p < SIGNIFICANCE * out["p_se"]:
         out["verdict"] = f"differences do not shrink significantly (p < {SIGNIFICANCE:g} se)"
         return out
     g = r ** p - 1
     finf = ext(p)
     u_p = max(abs(finf - out["finf1"]), abs(finf - out["finf2"]))
-    u_s = quad(s2 * (g + 1) / g, s1 / g) if known else NAN
-    out["finf"], out["U"] = finf, (quad(u_p, u_s) if known else u_p)
-    out["verdict"] = "converging" + ("" if known else " (one member: significance not judged, U without se)")
+    u_s = quad(s2 * (g + 1) / g, s1 / g)
+    out["finf"], out["U"] = finf, quad(u_p, u_s)
+    out["verdict"] = "converging"
     return out
 
 
