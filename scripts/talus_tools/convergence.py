@@ -15,7 +15,8 @@ a run whose summary.json says `finished` is reused unless --rerun. Runs start ch
 --threads OpenMP threads each; with --time-limit no run starts after that many seconds, and the page lists the
 runs that were not made (the same command later makes them and reuses the rest).
 
-For each (model, a, f) and each of Δd/d_i, h_∞/d_i and the time to rest it reports the ensemble mean ± standard
+For each (model, a, f) and each of Δd/d_i, the front where the deposit is 0.1 d_i thick, h_∞/d_i and the time to
+rest it reports the ensemble mean ± standard
 error at every N, the change from the next coarser N, the observed order of convergence from the three finest N,
 the Richardson-extrapolated value with its uncertainty, the error of every N against it, the time-step effect and
 the runout against Lube et al. (2005), so that the model's error and the discretisation error are stated apart. The
