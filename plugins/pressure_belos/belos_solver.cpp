@@ -168,7 +168,7 @@ void BelosSolver::declare(ParamDecl& decl) {
                "iterations after which the solve is reported as not converged");
   decl.table("belos", "Belos parameters (Teuchos::ParameterList), on top of the plug-in's defaults");
   decl.table("ifpack2", "Ifpack2 parameters (Teuchos::ParameterList), on top of Ifpack2's defaults");
-  decl.table("muelu", "MueLu parameters (Teuchos::ParameterList) for preconditioner MueLu, on top of MueLu's defaults");
+  decl.table("muelu", "MueLu parameters (Teuchos::ParameterList) for preconditioner MueLu, on top of MueLu's defaults and \"aggregation: drop tol\": 0.05 (fewer CG iterations on the SPH matrices; README)");
 }
 
 BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>()) {
