@@ -196,6 +196,18 @@ def parse_sets(items, error):
     return sets
 
 
+def variant_options(sets, tag, page):
+    """The tail of a page's command: its --set options, --tag and --page (for a variant written into docs/)."""
+    parts = []
+    for k, v in sets.items():
+        parts += ["--set", f"{k}={v}"]
+    if tag:
+        parts += ["--tag", tag]
+    if page:
+        parts.append("--page")
+    return parts
+
+
 def talus_command(scene, out, sets, flags=("--plain", "--overwrite")):
     """The `talus run SCENE --output OUT --set K=V ...` argument list."""
     cmd = [str(talus_exe()), "run", str(scene), *flags, "--output", str(out)]

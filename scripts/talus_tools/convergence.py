@@ -46,7 +46,7 @@ RUNS = common.RESULTS / "convergence"
 D_I = ref.TABLE1_WIDTH
 FLAGSHIP_HEIGHT = 0.1663   # h_i of examples/collapse/column_collapse.yaml [m] (Table 1, a = 1.999)
 FLAGSHIP_A = 1.999
-DEFAULTS = {"resolutions": "16,32,64,128,256", "dt_factors": "1,0.25", "seeds": 3, "models": "muI,MC31",
+DEFAULTS = {"resolutions": "16,32,64", "dt_factors": "1,0.25", "seeds": 3, "models": "muI,MC31",
             "aspect": None, "table1": False, "perturbation": 0.02, "tag": "", "sets": []}
 THICKNESS = 0.1      # [d_i] the deposit thickness that defines the second front (above 16-across's dx, 0.0625 d_i)
 FRONT = "front_at_thickness_normalised"
@@ -631,12 +631,7 @@ def command_of(study):
         parts += ["--aspect", a.aspect]
     if a.perturbation != DEFAULTS["perturbation"]:
         parts += ["--perturbation", f"{a.perturbation:g}"]
-    for k, v in study.extra_sets.items():
-        parts += ["--set", f"{k}={v}"]
-    if a.tag:
-        parts += ["--tag", a.tag]
-    if a.page and study.variant:
-        parts.append("--page")
+    parts += common.variant_options(study.extra_sets, a.tag, a.page and study.variant)
     return " ".join(parts)
 
 

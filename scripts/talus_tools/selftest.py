@@ -192,16 +192,16 @@ class Convergence(unittest.TestCase):
         s = study()
         self.assertTrue(s.committed)
         self.assertEqual(s.figure("runout"), (common.DOCS / "convergence_runout.png", "convergence_runout.png"))
-        self.assertEqual(len(s.cases), 5 * 2 * 3 * 2)
+        self.assertEqual(len(s.cases), 3 * 2 * 3 * 2)
         self.assertEqual(sorted({c.model for c in s.cases}), ["MC31", "muI"])
-        for k in (dict(resolutions="16,32,64"), dict(seeds=2), dict(models="muI"), dict(table1=True),
+        for k in (dict(resolutions="16,32,64,128"), dict(seeds=2), dict(models="muI"), dict(table1=True),
                   dict(tag="x", sets=["time.cfl=0.2"])):
             v = study(**k)
             self.assertFalse(v.committed, k)
             self.assertEqual(v.figure("error")[0].parent, common.PAGES, k)
-        v = study(resolutions="16,32,64", page=True)
+        v = study(resolutions="16,32,64,128", page=True)
         self.assertTrue(v.committed)
-        self.assertEqual(v.figure("error")[1], "convergence_res16-32-64_error.png")
+        self.assertEqual(v.figure("error")[1], "convergence_res16-32-64-128_error.png")
         flagship = next(c for c in s.cases if c.model == "muI" and c.n == 64 and c.f == 1 and c.k == 0).sets()
         self.assertEqual(flagship["scene.resolution"], 64)  # the flagship as it is: no height, time step, seed
         self.assertFalse({"scene.column.height", "time.dt_max", "scene.seed", "scene.perturbation"} & set(flagship))

@@ -102,12 +102,7 @@ class Part:
             parts += ["--models", self.models]
         if self.releases != "all":
             parts += ["--releases", self.releases]
-        for k, v in EXTRA_SETS.items():
-            parts += ["--set", f"{k}={v}"]
-        if self.tag:
-            parts += ["--tag", self.tag]
-        if ARGS.page and self.variant:
-            parts.append("--page")
+        parts += common.variant_options(EXTRA_SETS, self.tag, ARGS.page and self.variant)
         return " ".join(parts)
 
     def figure(self, stem):
