@@ -75,7 +75,15 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
       .real("cfl", 0.3, "-", Range::open_closed(0.0, 1.0), "CFL number: dt <= cfl h / max|v|")
       .real("viscous_number", 0.125, "-", Range::open_closed(0.0, 1.0),
             "viscous limit: dt <= viscous_number rho h^2 / eta_max (explicit stress)")
-      .real("force_number", 0.25, "-", Range::open_closed(0.0, 1.0), "body-force limit: dt <= force_number sqrt(h/|g|)")
+      .real("force_number", 0.25, "-", Range::open_closed(0.0, 1.0),
+            "acceleration limit: dt <= force_number sqrt(h/a), a the larger of |g| and the material's largest "
+            "acceleration |v^n - v^(n-1)|/dt over the last step (pressure, stress and body force together)")
+      .real("dt_initial", 1e-5, "s", Range::positive(),
+            "the first step after particles were added or removed (a gate removed, also at t = 0; a release stage): "
+            "the acceleration of a new free surface is not known before the step (a column's toe: about g H/dx); "
+            "later steps grow by at most dt_growth")
+      .real("dt_growth", 1.25, "-", Range::closed(1.0, 1e3),
+            "largest ratio of a step to the one before (from dt_initial up to the other limits)")
       .real("dt_max", 1e-3, "s", Range::positive(), "largest time step")
       .real("dt_min", 1e-9, "s", Range::positive(), "a step below this stops the run with a diagnosis")
       .integer("max_steps", 100000000, Range::closed(1, 1e12), "step limit");

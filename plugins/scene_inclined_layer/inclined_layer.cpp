@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 #include "talus/geometry.hpp"
@@ -41,7 +42,12 @@ void InclinedLayer::declare(ParamDecl& d) {
       .choice("initial_profile", "bagnold", {"bagnold", "plug"},
               "shape of the initial velocity: bagnold: U (1 - (1 - y/h)^(3/2)); plug: U everywhere (a layer sliding "
               "over the no-slip bed: with a rate-independent friction mu its mean velocity falls at (mu cos(theta) - "
-              "sin(theta)) g while the base shears, the sliding-block law)");
+              "sin(theta)) g while the base shears, the sliding-block law)")
+      .real("perturbation", 0.0, "-", Range::closed(0.0, 0.25),
+            "random displacement of the layer's particles at t = 0, uniform in [-perturbation, perturbation] dx per "
+            "axis, drawn with `seed`: another realisation of the same layer (the spread of a result over packings); "
+            "0 = the regular lattice")
+      .integer("seed", 1, Range::closed(0, 4294967295.0), "seed of the perturbation's random numbers (std::mt19937_64)");
 }
 
 InclinedLayer::InclinedLayer(const Params& p)
@@ -56,7 +62,9 @@ InclinedLayer::InclinedLayer(const Params& p)
       bed_layers_(p.integer("bed_layers")),
       mirrored_(p.string("bed_velocity") == "mirrored"),
       u0_(p.real("initial_surface_velocity")),
-      plug_(p.string("initial_profile") == "plug") {}
+      plug_(p.string("initial_profile") == "plug"),
+      perturbation_(p.real("perturbation")),
+      seed_(static_cast<std::uint64_t>(p.integer("seed"))) {}
 
 void InclinedLayer::build(State& s, std::vector<WallSegment>&) {
   s.dx = depth_ / static_cast<Real>(resolution_);
@@ -64,7 +72,16 @@ void InclinedLayer::build(State& s, std::vector<WallSegment>&) {
   s.gravity = g_ * Vec(std::sin(theta_), -std::cos(theta_)) - Vec(0.0, load_);
   const long nx = std::max<long>(6, std::lround(period_ * resolution_));
   const Real L = nx * s.dx;
-  geometry::fill_rectangle(s.particles, Vec(0, 0), Vec(L, depth_), s.dx, rho_);
+  const std::size_t n = geometry::fill_rectangle(s.particles, Vec(0, 0), Vec(L, depth_), s.dx, rho_);
+  if (perturbation_ > 0) {  // inside the layer by at least (0.5 - perturbation) dx: none starts in the bed
+    std::mt19937_64 rng(seed_);
+    std::uniform_real_distribution<Real> u(-perturbation_ * s.dx, perturbation_ * s.dx);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Real ux = u(rng), uy = u(rng);
+      s.particles.x[i] += Vec(ux, uy);
+      s.particles.x[i][0] = std::fmod(s.particles.x[i][0] + L, L);  // periodic along the slope
+    }
+  }
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
     s.particles.p[i] =
         rho_ * (g_ * std::cos(theta_) + load_) * std::max(0.0, depth_ - 0.5 * s.dx - s.particles.x[i][1]);

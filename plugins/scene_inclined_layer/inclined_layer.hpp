@@ -41,6 +41,8 @@ class InclinedLayer : public Scene {
   bool mirrored_;
   Real u0_;
   bool plug_ = false;
+  Real perturbation_ = 0;
+  std::uint64_t seed_ = 1;
   std::vector<std::size_t> near_;
 };
 

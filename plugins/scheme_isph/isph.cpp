@@ -60,6 +60,7 @@ void Isph::advance() {
   density_correction_->apply(s, d_, dt, t);        // optional: projection.density_correction = position
   shift(s, dt);                                    // shifting plug-in
   c_->boundary.constrain(s);                       // e.g. dummy_particles' penetration = clamp
+  time_step_->observe(s);                          // the step's largest acceleration, for the next step
   s.time += dt;
   ++s.step;
 }
@@ -67,7 +68,7 @@ void Isph::advance() {
 void Isph::update_particle_set(State& s) {
   bool changed = c_->boundary.update(s);
   changed = c_->scene.update(s) || changed;
-  if (changed) particles_changed();  // the particle set changed: rows may mean other particles
+  if (changed) particles_changed(), time_step_->restart();  // rows may mean other particles; a new free surface
 }
 
 void Isph::detect_free_surface(State& s) {
@@ -174,7 +175,8 @@ void Isph::save(CheckpointWriter& w) const {
                                         d_.solver_setup_s, d_.solver_solve_s});
   geometry_->save(w);
   const auto& ts = *time_step_;
-  w.put("time_step.last", std::vector<double>{ts.dt_cfl, ts.dt_viscous, ts.dt_force, ts.dt_rheology});
+  w.put("time_step.last",
+        std::vector<double>{ts.dt_cfl, ts.dt_viscous, ts.dt_force, ts.dt_rheology, ts.acceleration, ts.last_dt});
   w.put("time_step.limit", ts.limit);
   std::vector<std::string> limits;
   std::vector<std::uint64_t> counts;
@@ -202,7 +204,9 @@ void Isph::load(CheckpointReader& r) {
   geometry_->load(r, c_->state, d_);
   auto& ts = *time_step_;
   const auto last = r.get<std::vector<double>>("time_step.last");
-  ts.dt_cfl = last.at(0), ts.dt_viscous = last.at(1), ts.dt_force = last.at(2), ts.dt_rheology = last.at(3);
+  if (last.size() != 6) throw CheckpointError("checkpoint: time_step.last has the wrong size");
+  ts.dt_cfl = last[0], ts.dt_viscous = last[1], ts.dt_force = last[2], ts.dt_rheology = last[3];
+  ts.acceleration = last[4], ts.last_dt = last[5];
   r.get("time_step.limit", ts.limit);
   const auto limits = r.get<std::vector<std::string>>("time_step.limits");
   const auto counts = r.get<std::vector<std::uint64_t>>("time_step.counts");

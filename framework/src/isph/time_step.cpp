@@ -18,6 +18,8 @@ TimeStep::Options TimeStep::Options::parse(const Params& time, const Params& str
   o.force_number = time.real("force_number");
   o.dt_max = time.real("dt_max");
   o.dt_min = time.real("dt_min");
+  o.dt_initial = time.real("dt_initial");
+  o.dt_growth = time.real("dt_growth");
   o.viscous_limit = stress.string("integration") != "implicit";
   return o;
 }
@@ -34,9 +36,15 @@ Real TimeStep::select(const State& s, const Rheology& rheology, Real end_time) {
   dt_cfl = vmax > 0 ? opt_.cfl * s.h / vmax : inf;
   dt_viscous = etamax > 0 && opt_.viscous_limit ? opt_.viscous_number * s.rho0 * s.h * s.h / etamax : inf;
   const Real g = s.gravity.norm();
-  dt_force = g > 0 ? opt_.force_number * std::sqrt(s.h / g) : inf;
+  const Real a = std::max(g, acceleration);
+  dt_force = a > 0 ? opt_.force_number * std::sqrt(s.h / a) : inf;
   Real dt = opt_.dt_max;
   limit = "dt_max";
+  if (last_dt == 0) {
+    if (opt_.dt_initial < dt) dt = opt_.dt_initial, limit = "initial";
+  } else if (last_dt > 0 && opt_.dt_growth * last_dt < dt) {
+    dt = opt_.dt_growth * last_dt, limit = "growth";
+  }
   if (dt_cfl < dt) dt = dt_cfl, limit = "cfl";
   if (dt_viscous < dt) dt = dt_viscous, limit = "viscous";
   if (dt_force < dt) dt = dt_force, limit = "force";
@@ -54,7 +62,19 @@ Real TimeStep::select(const State& s, const Rheology& rheology, Real end_time) {
                    " Pa s)" +
                    (limit == "viscous" ? "; the explicit viscous limit binds: use stress.integration=implicit" : ""));
   ++counts[limit];
+  last_dt = dt;
+  v_start_.assign(ps.v.begin(), ps.v.end());
   return dt;
+}
+
+void TimeStep::observe(const State& s) {
+  const auto& ps = s.particles;
+  acceleration = 0;
+  if (!(last_dt > 0) || v_start_.size() != ps.size()) return;
+  Real dv = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (is_material(ps.kind[i])) dv = std::max(dv, (ps.v[i] - v_start_[i]).norm());
+  acceleration = dv / last_dt;
 }
 
 }  // namespace talus::isph
