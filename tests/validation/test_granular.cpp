@@ -178,7 +178,9 @@ TEST(InclinedLayer, SubCriticalSlopeStaysAtRestUpToTheRegularisation) {
 // 20 particles over the depth, the profile after 3.5 s (the slowest mode of the linearised mu(I) flow relaxes in
 // about h^2 / (mu'(I) d sqrt(g h cos) pi^2/4) ~ 0.9 s; measured: relL2 0.038 at 2 s, 0.015 at 3 s, 0.02 at 3.5-4 s,
 // steady to 0.3% in the mean after 3 s) against u(z) = (2/3)(I_theta/d) sqrt(g cos) [h^1.5 - (h - z)^1.5]. The issue's
-// target: relative L2 error within 3% over the bins z = (k + 1/2) dx, k < resolution.
+// target: relative L2 error within 3% over the bins z = (k + 1/2) dx, k < resolution. The scene has no gate, so its
+// first step is time.dt_max (1 ms): the layer's speed at 3.5 s depends on its start through the compaction the
+// divergence source leaves (first step 10 us: -6.4% in the mean; docs/notes/2026-12-startup-step.md).
 TEST(InclinedLayer, SteadyMuIFlowMatchesTheBagnoldProfile) {
   const auto r = run_example("examples/validation/bagnold_layer.yaml", {"scene.end_time=3.5", "output.vtk=false"},
                              "bagnold_layer");
