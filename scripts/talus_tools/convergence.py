@@ -527,6 +527,8 @@ def page(study, data, command):
                   f"{me} | {de} | {(mm / lube - 1) * 100:+.1f}% |")
     md.append("")
 
+    md += speed_table(study, data, verdicts)
+
     # what is missing
     missing = [(c, None) for cells in data.values() for cell in cells.values() for c in cell["missing"]]
     missing += [x for cells in data.values() for cell in cells.values() for x in cell["unfinished"]]
@@ -538,6 +540,83 @@ def page(study, data, command):
             md.append(f"- {MODELS[c.model][0]}, a = {c.a:g}, dt factor {c.f:g}, N = {c.n}, member {c.k}: {what}")
         md.append("")
     return md, verdicts
+
+
+def speed_rows(study, data, verdicts):
+    """Per model, dt factor and N: (wall [s], steps, error against f_inf [%] or nan, change from N/2 [%] or nan,
+    error against Lube [%]) of the runout, for the speed-against-error table and figure."""
+    finf = {series: o for series, key, o, _ in verdicts if key == "runout_normalised"}
+    rows = []
+    for series, cells in data.items():
+        model, a, f = series
+        lube, o, prev = ref.lube_runout(a), finf.get(series), None
+        for n, cell in sorted(cells.items()):
+            m, _, k = cell["stats"]["runout_normalised"]
+            if not k:
+                prev = None
+                continue
+            e_inf = (m / o["finf"] - 1) * 100 if o and isnum(o["finf"]) else NAN
+            change = (m / prev - 1) * 100 if prev else NAN
+            rows.append((series, n, cell["wall"], cell["steps"], e_inf, change, (m / lube - 1) * 100))
+            prev = m
+    return rows
+
+
+def speed_table(study, data, verdicts):
+    rows = speed_rows(study, data, verdicts)
+    if not rows:
+        return []
+    md = ["### Speed against error", "",
+          "Wall time of one run (the ensemble's mean, on this machine as it was shared; it grows about as N³: N² "
+          "particles over a number of steps proportional to N once the CFL limit binds) against the runout's error: against f_∞ where the ladder gives one, "
+          "otherwise the change from N/2 (a lower bound of the error while the changes shrink), and against Lube "
+          "et al. (2005). Pick the cheapest N whose error is below the one wanted.", "",
+          "| model | a | dt factor | N | wall [s] | steps | error against f_∞ | change from N/2 | against Lube |",
+          "|---|---|---|---|---|---|---|---|---|"]
+    pct = lambda x: f"{x:+.1f}%" if isnum(x) else "–"
+    for (model, a, f), n, wall, steps, e_inf, change, e_lube in rows:
+        md.append(f"| {MODELS[model][0]} | {a:g} | {f:g} | {n} | {fmt(wall, 1)} | {fmt(steps, 0)} | {pct(e_inf)} | "
+                  f"{pct(change)} | {pct(e_lube)} |")
+    return md + [""]
+
+
+def speed_figure(study, data, verdicts, command, md, plt, style):
+    rows = speed_rows(study, data, verdicts)
+    if not rows:
+        return
+    models = [m for m in study.models if any(r[0][0] == m for r in rows)]
+    fig, axes = plt.subplots(1, len(models), figsize=(6.5 * len(models), 5.2), squeeze=False)
+    for ax, model in zip(axes[0], models):
+        for series in data:
+            if series[0] != model:
+                continue
+            c, mk, ls = style(series)
+            rs = [r for r in rows if r[0] == series]
+            label = series_name(study, series)
+            for idx, what, face in ((4, "against f_∞", c), (5, "change from N/2", "none")):
+                pts = [(r[2], abs(r[idx]), r[1]) for r in rs if isnum(r[idx]) and isnum(r[2])]
+                if pts:
+                    ax.plot([p[0] for p in pts], [max(p[1], 1e-2) for p in pts], color=c, marker=mk, mfc=face,
+                            ls=ls, lw=1, ms=6, label=f"{what}, {label}")
+            pts = [(r[2], abs(r[6]), r[1]) for r in rs if isnum(r[2])]
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], color=c, marker="x", ls=":", lw=0.8, ms=6,
+                    label=f"against Lube, {label}")
+            for x, y, n in pts:
+                ax.annotate(f"N={n}", (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
+        ax.axhline(ref.LUBE_BAND * 100, color="0.6", ls="--", lw=0.8)
+        ax.text(ax.get_xlim()[0], ref.LUBE_BAND * 100, " Lube's ±15% band", fontsize=6, va="bottom")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time of one run [s]")
+        ax.set_ylabel("|error of Δd/d_i| [%]")
+        ax.set_title(f"{MODELS[model][0]}: speed against error (filled: against f_∞; open: change from N/2; "
+                     "×: against Lube)", fontsize=7)
+        ax.legend(fontsize=5)
+    fig.tight_layout(rect=(0, common.stamp(fig, command), 1, 1))
+    path, link = study.figure("speed")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    md += [f"![wall time against the runout's error, per model]({link})", ""]
 
 
 def figures(study, data, verdicts, command, md):
@@ -614,6 +693,7 @@ def figures(study, data, verdicts, command, md):
     fig.savefig(path, dpi=130)
     plt.close(fig)
     md += [f"![changes and errors against N, log-log]({link})", ""]
+    speed_figure(study, data, verdicts, command, md, plt, style)
 
 
 def command_of(study):
