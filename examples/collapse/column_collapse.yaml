@@ -32,4 +32,5 @@ free_surface: {type: free_surface_density, beta: 0.99}
 # particles ejected off the bed without; 2.25 m/s and none with it; a = 2 runout 2.50 -> 2.53)
 projection: {no_tension: true}
 pressure_solver: {type: eigen}
-output: {interval: 0.05}
+# the discretisation error of the runout at this run's resolution, from the convergence study (docs/convergence.md)
+output: {interval: 0.05, error_estimates: ../../docs/convergence_estimates.json}

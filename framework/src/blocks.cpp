@@ -106,7 +106,12 @@ std::vector<std::pair<std::string, ParamDecl>> framework_blocks() {
       .real("density_error_bound", 0.1, "-", Range::closed(0.0, 1.0),
             "largest mean relative summation-density error of the material (diagnostics.csv density_error_mean) at "
             "the end of a run for which its results count as final; above it summary.json (results_final, "
-            "warnings) and the console say they are not; 0 = no check");
+            "warnings) and the console say they are not; 0 = no check")
+      .string("error_estimates", "",
+              "a convergence study's estimates file (JSON, relative to the scene file; `scripts/talus-tools "
+              "converge` writes docs/convergence_estimates.json): when one of its cases was run with this run's "
+              "configuration (every module's parameters but scene.perturbation, scene.seed and this block), "
+              "summary.json's error_estimate and the console give that case's discretisation error; \"\" = none");
   b.emplace_back("output", out);
   ParamDecl ppe;
   ppe.real("max_residual", 1e-4, "-", Range::open(0.0, 1.0),

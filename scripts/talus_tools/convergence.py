@@ -29,6 +29,7 @@ members, models, aspect ratios, perturbation, --set with its --tag) writes resul
 its figures, unless --page (untagged variants only) puts it into docs/ as well: the block
 `<!-- talus-tools converge_VARIANT -->` of docs/convergence.md and docs/convergence_VARIANT_*.png.
 """
+import json
 import math
 import statistics
 import sys
@@ -696,6 +697,51 @@ def figures(study, data, verdicts, command, md):
     speed_figure(study, data, verdicts, command, md, plt, style)
 
 
+def configuration(summary):
+    """The configuration a case is matched on by `talus run` (output.error_estimates; Simulation::configuration):
+    every module's name and parameters but the output block and the scene's perturbation and seed."""
+    out = {}
+    for block, m in summary["modules"].items():
+        if block == "output":
+            continue
+        e = {"parameters": dict(m.get("parameters", {}))}
+        if "name" in m:
+            e["name"] = m["name"]
+        if block == "scene":
+            e["parameters"].pop("perturbation", None)
+            e["parameters"].pop("seed", None)
+        out[block] = e
+    return out
+
+
+def estimates(study, data, verdicts, command):
+    """The study's error estimate of the runout for each case (model, a, time step, N) it ran, for `talus run`'s
+    summary (output.error_estimates)."""
+    order = {series: o for series, key, o, _ in verdicts if key == "runout_normalised"}
+    cases = []
+    for series, cells in data.items():
+        model, a, f = series
+        o, prev = order.get(series), None
+        for n, cell in sorted(cells.items()):
+            m, se, k = cell["stats"]["runout_normalised"]
+            if not k:
+                prev = None
+                continue
+            fin = lambda x: x if isnum(x) else None
+            cases.append({
+                "configuration": configuration(cell["members"][0]),
+                "case": f"{MODELS[model][0]}, a = {a:g}, N = {n}, dt_max × {f:g}",
+                "quantity": "runout_normalised", "members": k, "mean": m, "se": fin(se),
+                "change": fin(m / prev - 1) if prev else None,
+                "f_inf": fin(o["finf"]) if o else None, "U": fin(o["U"]) if o else None,
+                "observed_order": fin(o["p"]) if o else None, "verdict": o["verdict"] if o else "",
+                "lube": ref.lube_runout(a)})
+            prev = m
+    return {"study": {"command": command, "commit": common.commit(), "date": common.today(),
+                      "machine": common.machine(), "page": "docs/convergence.md" if study.committed else ""},
+            "cases": cases}
+
+
 def command_of(study):
     """The command that makes this page (only the options that differ from the defaults, and --page)."""
     a = study.args
@@ -754,6 +800,11 @@ def main(args, ap):
     command = command_of(study)
     md, verdicts = page(study, data, command)
     figures(study, data, verdicts, command, md)
+    est = estimates(study, data, verdicts, command)
+    est_path = common.page_path(f"convergence{'' if study.committed and not study.variant else study.suffix()}"
+                                "_estimates.json", study.committed)
+    est_path.write_text(json.dumps(est, indent=1) + "\n")
+    print("wrote", est_path, f"({len(est['cases'])} cases)")
     if study.committed:
         path = common.DOCS / "convergence.md"
         block = BLOCK + study.suffix()

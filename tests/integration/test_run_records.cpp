@@ -122,6 +122,54 @@ TEST_F(RunRecords, ANonFiniteResidualIsAFailure) {
   EXPECT_FALSE(j["results_final"].get<bool>());
 }
 
+// output.error_estimates: a study's case with the run's configuration (module parameters but the output block and the
+// scene's perturbation and seed) gives summary.json's error_estimate and a console line; another resolution matches
+// no case and says so; a missing file is a warning, not a failure.
+TEST_F(RunRecords, TheSummaryGivesTheStudysErrorEstimateForItsCase) {
+  const std::string quick = " --set scene.resolution=8 --set time.max_steps=3 --quiet";
+  ASSERT_EQ(sh(talus("run " + kCollapse + quick + " -o " + (dir_ / "a").string())).status, 0);
+  nlohmann::json conf = nlohmann::json::object();
+  const nlohmann::json first = summary(dir_ / "a");
+  for (const auto& [block, m] : first["modules"].items()) {
+    if (block == "output") continue;
+    nlohmann::json e = {{"parameters", m["parameters"]}};
+    if (m.contains("name")) e["name"] = m["name"];
+    if (block == "scene") e["parameters"].erase("perturbation"), e["parameters"].erase("seed");
+    conf[block] = e;
+  }
+  nlohmann::json one = nlohmann::json::object(), study = nlohmann::json::object();
+  one["configuration"] = conf, one["case"] = "N = 8", one["quantity"] = "runout_normalised", one["mean"] = 1.5;
+  one["se"] = 0.01, one["change"] = 0.1, one["f_inf"] = 2.0, one["U"] = 0.1, one["verdict"] = "converging";
+  study["study"] = {{"command", "a study"}, {"commit", "abc1234"}, {"date", "2026-12-23"}};
+  study["cases"] = nlohmann::json::array({one});
+  write(dir_ / "study.json", study.dump());
+  const std::string est = " --set output.error_estimates=" + (dir_ / "study.json").string();
+  // the same case, another member of its ensemble (perturbation, seed): matched
+  const Result r = sh(talus("run " + kCollapse + " --set scene.resolution=8 --set time.max_steps=3 --set "
+                            "scene.perturbation=0.02 --set scene.seed=2" + est + " -o " + (dir_ / "b").string()));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto b = summary(dir_ / "b")["error_estimate"];
+  EXPECT_EQ(b["case"], "N = 8") << b;
+  EXPECT_EQ(b["f_inf"], 2.0);
+  EXPECT_EQ(b["study"]["commit"], "abc1234");
+  EXPECT_NE(r.out.find("error estimate of runout_normalised at N = 8"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("extrapolated 2 ± 0.1 (this resolution -25.0%)"), std::string::npos) << r.out;
+  // another resolution: no case
+  const Result o = sh(talus("run " + kCollapse + " --set scene.resolution=10 --set time.max_steps=3" + est + " -o " +
+                            (dir_ / "c").string()));
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto c = summary(dir_ / "c")["error_estimate"];
+  EXPECT_TRUE(c["case"].is_null()) << c;
+  EXPECT_NE(c["why"].get<std::string>().find("no case of the study"), std::string::npos) << c;
+  // a file that is not there: a warning, the run goes on
+  const Result m = sh(talus("run " + kCollapse + quick + " --set output.error_estimates=nowhere.json -o " +
+                            (dir_ / "d").string()));
+  EXPECT_EQ(m.status, 0) << m.out;
+  const auto d = summary(dir_ / "d");
+  EXPECT_NE(d["warnings"].dump().find("output.error_estimates"), std::string::npos) << d["warnings"];
+  EXPECT_TRUE(d["error_estimate"]["case"].is_null());
+}
+
 TEST_F(RunRecords, AColumnStillFlowingAtTheEndTimeIsNotAFinalResult) {
   const Result r = sh(talus("run " + kCollapse + " --set scene.resolution=8 --set scene.end_time=0.1 -o " +
                             (dir_ / "f").string()));

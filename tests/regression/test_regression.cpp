@@ -102,7 +102,7 @@ std::map<std::string, std::string> vtu_digests(const std::string& vtu) {
 std::string summary_digest(const fs::path& f) {
   nlohmann::json j = nlohmann::json::parse(read(f));
   for (const char* k : {"wall_time", "steps_per_second", "particle_steps_per_second", "scene_file", "talus_version",
-                        "modules"})
+                        "modules", "error_estimate"})  // error_estimate: the study's numbers, not this run's
     j.erase(k);
   return hex(fnv1a(j.dump().data(), j.dump().size()));
 }
