@@ -421,7 +421,25 @@ void print_results(const fs::path& summary) {
   }
 }
 
+/// The number of processes of the MPI job this process was started in (1 without a launcher): Open MPI's mpirun
+/// sets OMPI_COMM_WORLD_SIZE, MPICH's and Slurm's PMI launchers PMI_SIZE.
+long mpi_job_size() {
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+    if (const char* v = std::getenv(var)) {
+      char* end = nullptr;
+      const long n = std::strtol(v, &end, 10);
+      if (end != v && n > 0) return n;
+    }
+  return 1;
+}
+
 int cmd_run(int argc, char** argv, const std::vector<std::string>& args) {
+  if (const long n = mpi_job_size(); n > 1) {
+    std::cerr << "talus run: started as one of " << n << " MPI processes (mpirun -np " << n << "). This version "
+                 "runs a simulation in one process, on OpenMP threads (OMP_NUM_THREADS); " << n << " processes would "
+                 "each run the whole scene into the same result folder. Start it without mpirun, or with -np 1.\n";
+    return 2;
+  }
   po::options_description opts("talus run options");
   std::vector<std::string> sets;
   std::string output, scene_file, resume;
