@@ -50,4 +50,18 @@ if(TARGET test_belos)
   target_link_libraries(bench_belos_scaling PRIVATE belos_objects GTest::gtest_main)
   target_compile_definitions(bench_belos_scaling PRIVATE TALUS_BELOS_BENCH)
   set_target_properties(bench_belos_scaling PROPERTIES EXCLUDE_FROM_ALL ON)
+  # The same tests over two MPI processes (rows in contiguous blocks per rank, the preconditioners distributed), as a
+  # cluster runs them; --oversubscribe: this may be more processes than cores. The N-independence of MueLu holds on
+  # one process only (the coarsest level is smoothed, not solved, over several), so it is left out here rather than
+  # skipped.
+  if(MPIEXEC_EXECUTABLE)
+    add_test(NAME BelosSolver.AllOverTwoMpiProcesses
+             COMMAND "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe $<TARGET_FILE:test_belos>
+                     --gtest_filter=-BelosSolver.MueLuIterationsHardlyGrowWithTheNumberOfUnknowns)
+    set_tests_properties(BelosSolver.AllOverTwoMpiProcesses PROPERTIES LABELS "integration;mpi"
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;${TALUS_TEST_ENVIRONMENT}")
+  else()
+    message(FATAL_ERROR "belos plug-in: mpiexec not found (Debian package openmpi-bin, scripts/install-deps.sh); the "
+      "two-process tests need it")
+  endif()
 endif()
