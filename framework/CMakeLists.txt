@@ -7,7 +7,7 @@ add_library(talus_core SHARED
   src/sph.cpp src/output.cpp src/input.cpp src/simulation.cpp src/blocks.cpp src/implicit_stress.cpp
   src/complementarity.cpp src/isph/geometry.cpp src/isph/stress.cpp src/isph/time_step.cpp src/isph/viscous_step.cpp
   src/isph/predictor.cpp src/isph/projection.cpp src/isph/corrector.cpp src/isph/density_correction.cpp
-  src/run_folder.cpp src/interrupt.cpp src/budget.cpp)
+  src/run_folder.cpp src/interrupt.cpp src/budget.cpp src/estimates.cpp)
 add_library(talus::core ALIAS talus_core)
 set_target_properties(talus_core PROPERTIES OUTPUT_NAME talus_core EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
@@ -22,7 +22,7 @@ target_compile_options(talus_core PRIVATE ${TALUS_WARNINGS})
 target_compile_definitions(talus_core PRIVATE
   TALUS_PLUGIN_RELDIR="${TALUS_PLUGIN_INSTALL_DIR}")
 
-add_executable(talus app/main.cpp app/compare.cpp app/compare_report.cpp)
+add_executable(talus app/main.cpp app/compare.cpp app/compare_report.cpp app/run_report.cpp)
 target_link_libraries(talus PRIVATE talus_core Boost::program_options nlohmann_json::nlohmann_json)
 target_compile_options(talus PRIVATE ${TALUS_WARNINGS})
 set_target_properties(talus PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <cstdlib>
 #include <iostream>
@@ -20,6 +19,7 @@
 #include <sstream>
 
 #include "compare.hpp"
+#include "run_report.hpp"
 
 #include "talus/boundary.hpp"
 #include "talus/input.hpp"
@@ -376,51 +376,6 @@ int cmd_params_all(bool markdown) {
   return errors.empty() ? 0 : 1;
 }
 
-/// summary.json's error_estimate (output.error_estimates): the study's discretisation error at this run's case.
-void print_estimate(const nlohmann::json& e) {
-  if (e.value("case", nlohmann::json()).is_null()) {
-    std::cout << "error estimate: none (" << e.value("why", std::string()) << "; " << e.value("file", std::string())
-              << ")\n";
-    return;
-  }
-  const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
-  const auto pct = [](double x) {
-    std::ostringstream o;
-    o << std::showpos << std::fixed << std::setprecision(1) << 100 * x << "%";
-    return o.str();
-  };
-  std::ostringstream o;
-  o << std::setprecision(4);
-  o << "error estimate of " << e.value("quantity", std::string("?")) << " at " << e.value("case", std::string()) << ": ";
-  const double finf = num(e.value("f_inf", nlohmann::json())), u = num(e.value("U", nlohmann::json()));
-  const double mean = num(e.value("mean", nlohmann::json())), change = num(e.value("change", nlohmann::json()));
-  o << "the study's ensemble mean " << mean;
-  if (std::isfinite(finf))
-    o << ", extrapolated " << finf << " ± " << u << " (this resolution " << pct(mean / finf - 1) << ")";
-  else
-    o << ", not extrapolated (" << e.value("verdict", std::string()) << ")";
-  if (std::isfinite(change)) o << "; change from half the resolution " << pct(change);
-  const auto& st = e.value("study", nlohmann::json::object());
-  o << " [" << st.value("command", std::string()) << ", commit " << st.value("commit", std::string("?")) << ", "
-    << st.value("date", std::string("?")) << "]";
-  std::cout << o.str() << "\n";
-}
-
-/// The scene's results from summary.json, one per line (e.g. runout next to the Lube et al. law).
-void print_results(const fs::path& summary) {
-  std::ifstream in(summary);
-  if (!in) return;
-  try {
-    const auto j = nlohmann::json::parse(in);
-    if (!j.contains("results") || j["results"].empty()) return;
-    std::cout << "results (" << j["particles"]["material"] << " material particles, " << j["steps"] << " steps, "
-              << j["wall_time"]["total"].get<double>() << " s wall time):\n";
-    for (const auto& [k, v] : j["results"].items()) std::cout << "  " << k << " = " << v << "\n";
-    if (j.contains("error_estimate")) print_estimate(j["error_estimate"]);
-  } catch (const std::exception&) {
-  }
-}
-
 /// The number of processes of the MPI job this process was started in (1 without a launcher): Open MPI's mpirun
 /// sets OMPI_COMM_WORLD_SIZE, MPICH's and Slurm's PMI launchers PMI_SIZE.
 long mpi_job_size() {
@@ -499,7 +454,7 @@ int cmd_run(int argc, char** argv, const std::vector<std::string>& args) {
     talus::Simulation sim(input, registry, options);
     outcome = sim.run();
   }
-  if (fs::exists(outcome.output_dir / "summary.json")) print_results(outcome.output_dir / "summary.json");
+  if (fs::exists(outcome.output_dir / "summary.json")) talus::app::print_results(outcome.output_dir / "summary.json");
   std::cout << "talus: " << outcome.status << " — " << outcome.reason << "\n";
   for (const auto& w : outcome.warnings) std::cout << "talus: warning: " << w << "\n";
   std::string written;  // only the files that are there

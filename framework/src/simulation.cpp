@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "talus/body_force.hpp"
@@ -25,6 +26,7 @@
 #include "talus/shifting.hpp"
 #include "format.hpp"
 #include "interrupt.hpp"
+#include "estimates.hpp"
 #include "run_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -151,7 +153,12 @@ struct Simulation::Impl {
         [this](const std::string& name) -> const Params& { return blocks.at(name); },
         [this](Real tolerance) { return second_solver(tolerance); }});
     scheme->setup(*context);
-    load_estimates();
+    const std::string estimates_file = blocks.at("output").string("error_estimates");
+    if (!estimates_file.empty() && !options.resume) {  // a resumed run takes the path from its checkpoint
+      fs::path path = estimates_file;
+      if (path.is_relative()) path = fs::absolute(fs::path(input.file()).parent_path() / path);
+      read_estimates(path.lexically_normal().string());
+    }
   }
 
   /// Another instance of the scene's pressure solver with its own caches; `tolerance` replaces the solver's own.
@@ -305,61 +312,15 @@ struct Simulation::Impl {
     json r = json::object();
     for (const auto& [k, v] : results) r[k] = std::isfinite(v) ? json(v) : json(nullptr);
     j["results"] = r;
-    if (!estimates_file.empty()) j["error_estimate"] = error_estimate();
+    if (estimates) j["error_estimate"] = estimates->lookup(modules_json);
     return j;
   }
 
-  /// The configuration a convergence study's case is matched on: every module's name and parameters but the
-  /// output block and the scene's perturbation and seed (the ensemble's members are one case).
-  json configuration() const {
-    json c = json::object();
-    for (const auto& [block, m] : modules_json.items()) {
-      if (block == "output") continue;
-      json e = {{"parameters", m.value("parameters", json::object())}};
-      if (m.contains("name")) e["name"] = m["name"];
-      if (block == "scene") e["parameters"].erase("perturbation"), e["parameters"].erase("seed");
-      c[block] = e;
-    }
-    return c;
-  }
-
-  /// output.error_estimates: the study's case with this run's configuration, or why there is none. Read at the
-  /// start (a missing or unreadable file is a warning, never a failure) and matched at each summary.
-  std::string estimates_file;
-  json estimates;
-  json error_estimate() const {
-    if (!estimates.is_object()) return {{"file", estimates_file}, {"case", nullptr}, {"why", "the file could not be read"}};
-    const json mine = json::parse(configuration().dump());  // as written in summary.json (inf and nan: null)
-    for (const auto& e : estimates.value("cases", json::array()))
-      if (e.value("configuration", json()) == mine) {
-        json out = e;
-        out.erase("configuration");
-        out["file"] = estimates_file;
-        out["study"] = estimates.value("study", json::object());
-        return out;
-      }
-    return {{"file", estimates_file}, {"case", nullptr},
-            {"why", "no case of the study was run with this configuration (resolution, model, time step, ...)"}};
-  }
-  void load_estimates() {
-    const std::string rel = blocks.at("output").string("error_estimates");
-    if (rel.empty()) return;
-    fs::path path = rel;
-    if (path.is_relative()) path = fs::absolute(fs::path(input.file()).parent_path() / path);
-    read_estimates(path.lexically_normal().string());
-  }
+  /// output.error_estimates, resolved against the scene file the run began with (a resumed run: from its checkpoint).
+  std::optional<detail::ErrorEstimates> estimates;
   void read_estimates(const std::string& path) {
-    estimates_file = path;
-    std::ifstream in(path);
-    try {
-      if (in) estimates = json::parse(in);
-    } catch (const std::exception&) {
-      estimates = json();
-    }
-    if (!estimates.is_object())
-      warnings.push_back("output.error_estimates: " + estimates_file + " " +
-                         (in ? "is not a study's estimates (JSON object)" : "cannot be read") +
-                         "; the summary gives no error estimate");
+    estimates = detail::ErrorEstimates::read(path);
+    if (!estimates->problem().empty()) warnings.push_back(estimates->problem());
   }
 
   std::size_t csv_frame_count = 0;
@@ -403,7 +364,7 @@ struct Simulation::Impl {
     w.put("driver.dt_history", dt_history);
     w.put("driver.escaped", escaped_particles), w.put("driver.escaped_mass", escaped_mass);
     w.put("driver.escaped_log", escaped_log);
-    w.put("driver.error_estimates", estimates_file);  // resolved against the scene file the run began with
+    w.put("driver.error_estimates", estimates ? estimates->file() : std::string());
     w.put("output.next_frame", o.next_frame), w.put("output.next_diag", o.next_diag);
     w.put("output.frame_step", o.frame_step), w.put("output.row_step", o.row_step);
     w.put("output.any_frame", o.any_frame), w.put("output.any_row", o.any_row);
@@ -451,12 +412,7 @@ struct Simulation::Impl {
       r.get("driver.dt_history", dt_history);
       r.get("driver.escaped", escaped_particles), r.get("driver.escaped_mass", escaped_mass);
       r.get("driver.escaped_log", escaped_log);
-      const std::string estimates_then = r.get<std::string>("driver.error_estimates");
-      if (estimates_then != estimates_file) {  // a resumed run reads the study the run began with
-        std::erase_if(warnings, [](const std::string& w) { return w.rfind("output.error_estimates:", 0) == 0; });
-        estimates_file.clear(), estimates = json();
-        if (!estimates_then.empty()) read_estimates(estimates_then);
-      }
+      if (const auto then = r.get<std::string>("driver.error_estimates"); !then.empty()) read_estimates(then);
       r.get("output.next_frame", o.next_frame), r.get("output.next_diag", o.next_diag);
       r.get("output.frame_step", o.frame_step), r.get("output.row_step", o.row_step);
       r.get("output.any_frame", o.any_frame), r.get("output.any_row", o.any_row);

@@ -5,7 +5,6 @@
 #include <iomanip>
 #include <limits>
 #include <numbers>
-#include <random>
 #include <sstream>
 
 #include "talus/geometry.hpp"
@@ -144,12 +143,7 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   }
   if (perturbation_ > 0) {
     // inside the column by at least (0.5 - perturbation) dx: no particle crosses the gate, the bed or the back wall
-    std::mt19937_64 rng(seed_);
-    std::uniform_real_distribution<Real> u(-perturbation_ * s.dx, perturbation_ * s.dx);
-    for (std::size_t i = 0; i < n0; ++i) {
-      const Real ux = u(rng), uy = u(rng);
-      s.particles.x[i] += Vec(ux, uy);
-    }
+    geometry::perturb(s.particles, 0, n0, perturbation_ * s.dx, seed_);
   }
   pe0_ = potential(s);
   Stage st;

@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <numbers>
-#include <random>
 #include <sstream>
 
 #include "talus/geometry.hpp"
@@ -74,13 +73,8 @@ void InclinedLayer::build(State& s, std::vector<WallSegment>&) {
   const Real L = nx * s.dx;
   const std::size_t n = geometry::fill_rectangle(s.particles, Vec(0, 0), Vec(L, depth_), s.dx, rho_);
   if (perturbation_ > 0) {  // inside the layer by at least (0.5 - perturbation) dx: none starts in the bed
-    std::mt19937_64 rng(seed_);
-    std::uniform_real_distribution<Real> u(-perturbation_ * s.dx, perturbation_ * s.dx);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Real ux = u(rng), uy = u(rng);
-      s.particles.x[i] += Vec(ux, uy);
-      s.particles.x[i][0] = std::fmod(s.particles.x[i][0] + L, L);  // periodic along the slope
-    }
+    geometry::perturb(s.particles, 0, n, perturbation_ * s.dx, seed_);
+    for (std::size_t i = 0; i < n; ++i) s.particles.x[i][0] = std::fmod(s.particles.x[i][0] + L, L);  // periodic
   }
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
     s.particles.p[i] =

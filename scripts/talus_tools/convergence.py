@@ -698,7 +698,8 @@ def figures(study, data, verdicts, command, md):
 
 
 def configuration(summary):
-    """The configuration a case is matched on by `talus run` (output.error_estimates; Simulation::configuration):
+    """The configuration a case is matched on by `talus run` (output.error_estimates; configuration() in
+    framework/src/estimates.cpp):
     every module's name and parameters but the output block and the scene's perturbation and seed."""
     out = {}
     for block, m in summary["modules"].items():

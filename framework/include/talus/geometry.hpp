@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,17 @@ inline std::size_t fill_rectangle(ParticleSet& ps, const Vec& lo, const Vec& hi,
       ++added;
     }
   return added;
+}
+
+/// Displace particles [first, last) of `ps` by uniform random amounts in [-amplitude, amplitude] per axis, drawn
+/// from std::mt19937_64 seeded with `seed` (x then y for each particle): another realisation of the same lattice.
+inline void perturb(ParticleSet& ps, std::size_t first, std::size_t last, Real amplitude, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<Real> u(-amplitude, amplitude);
+  for (std::size_t i = first; i < last; ++i) {
+    const Real ux = u(rng), uy = u(rng);
+    ps.x[i] += Vec(ux, uy);
+  }
 }
 
 /// Front position along axis `axis`: the largest coordinate of the material particles that belong to the flow, plus
