@@ -388,13 +388,19 @@ long mpi_job_size() {
   return 1;
 }
 
+/// This process's rank in its MPI job (0 without a launcher).
+long mpi_job_rank() {
+  for (const char* var : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+    if (const char* v = std::getenv(var)) {
+      char* end = nullptr;
+      const long r = std::strtol(v, &end, 10);
+      if (end != v && r >= 0) return r;
+    }
+  return 0;
+}
+
 int cmd_run(int argc, char** argv, const std::vector<std::string>& args) {
-  if (const long n = mpi_job_size(); n > 1) {
-    std::cerr << "talus run: started as one of " << n << " MPI processes (mpirun -np " << n << "). This version "
-                 "runs a simulation in one process, on OpenMP threads (OMP_NUM_THREADS); " << n << " processes would "
-                 "each run the whole scene into the same result folder. Start it without mpirun, or with -np 1.\n";
-    return 2;
-  }
+  const long job_size = mpi_job_size();
   po::options_description opts("talus run options");
   std::vector<std::string> sets;
   std::string output, scene_file, resume;
@@ -435,6 +441,14 @@ int cmd_run(int argc, char** argv, const std::vector<std::string>& args) {
     std::cerr << "talus run: no scene file given\n\n" << kRunUsage;
     return 2;
   }
+  // started by mpirun with several processes: one simulation over all of them (distribution tpetra unless the scene
+  // names another); only rank 0 talks
+  if (job_size > 1) {
+    const talus::SceneInput probe = talus::SceneInput::load(scene_file, sets);
+    if (probe.type_of("distribution", "serial") == "serial") sets.push_back("distribution.type=tpetra");
+    if (mpi_job_rank() != 0) vm.insert({"quiet", po::variable_value()});
+  }
+  const bool speaks = mpi_job_rank() == 0;
   talus::SceneInput input = talus::SceneInput::load(scene_file, sets);
   talus::Registry registry;
   talus::PluginLoader loader(registry);
@@ -454,14 +468,16 @@ int cmd_run(int argc, char** argv, const std::vector<std::string>& args) {
     talus::Simulation sim(input, registry, options);
     outcome = sim.run();
   }
-  if (fs::exists(outcome.output_dir / "summary.json")) talus::app::print_results(outcome.output_dir / "summary.json");
-  std::cout << "talus: " << outcome.status << " — " << outcome.reason << "\n";
-  for (const auto& w : outcome.warnings) std::cout << "talus: warning: " << w << "\n";
-  std::string written;  // only the files that are there
-  for (const char* f : {"summary.json", "diagnostics.csv", "frames/particles.pvd"})
-    if (fs::exists(outcome.output_dir / f)) written += (written.empty() ? "" : ", ") + std::string(f);
-  std::cout << "results in " << outcome.output_dir.string() << " (" << (written.empty() ? "nothing written" : written)
-            << ")\n";
+  if (speaks) {
+    if (fs::exists(outcome.output_dir / "summary.json")) talus::app::print_results(outcome.output_dir / "summary.json");
+    std::cout << "talus: " << outcome.status << " — " << outcome.reason << "\n";
+    for (const auto& w : outcome.warnings) std::cout << "talus: warning: " << w << "\n";
+    std::string written;  // only the files that are there
+    for (const char* f : {"summary.json", "diagnostics.csv", "frames/particles.pvd"})
+      if (fs::exists(outcome.output_dir / f)) written += (written.empty() ? "" : ", ") + std::string(f);
+    std::cout << "results in " << outcome.output_dir.string() << " ("
+              << (written.empty() ? "nothing written" : written) << ")\n";
+  }
   while (!environments.empty()) environments.pop_back();
   return outcome.status == "failed" ? 3 : outcome.status == "interrupted" ? 5 : 0;
 }

@@ -23,7 +23,8 @@ const std::vector<ModuleBlock>& module_blocks() {
       {"free_surface", FreeSurface::family, "free_surface_density"},
       {"pressure_solver", PressureSolver::family, "eigen"},
       {"shifting", Shifting::family, "skillen2013"},
-      {"body_force", BodyForce::family, "none"}};
+      {"body_force", BodyForce::family, "none"},
+      {"distribution", Distribution::family, "serial"}};
   return b;
 }
 

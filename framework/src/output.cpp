@@ -236,7 +236,9 @@ VtkSeries::VtkSeries(fs::path dir, std::string basename) : dir_(std::move(dir)),
   if (!dir_.empty()) fs::create_directories(dir_);
 }
 
-std::string VtkSeries::write(const State& state) {
+std::string VtkSeries::write(const State& state) { return write(state, 0, 1); }
+
+std::string VtkSeries::write(const State& state, int rank, int ranks) {
   const ParticleSet& ps = state.particles;
   const std::size_t n = ps.size();
   check_size(ps.v, n, "v");
@@ -314,10 +316,39 @@ std::string VtkSeries::write(const State& state) {
   content += app.data();
   content += "\n  </AppendedData>\n</VTKFile>\n";
 
-  const std::string name = printf_string("%s_%05zu.vtu", base_.c_str(), entries_.size());
+  const std::string frame = printf_string("%s_%05zu", base_.c_str(), entries_.size());
+  // one process: the frame is one .vtu; several: each writes its piece, rank 0 the .pvtu that lists them
+  const std::string name = ranks > 1 ? printf_string("%s_r%d.vtu", frame.c_str(), rank) : frame + ".vtu";
   const fs::path file = dir_ / name;
   write_file_atomic(file, content);
-  entries_.emplace_back(static_cast<double>(state.time), name);
+  if (ranks > 1) {
+    const std::string collection = frame + ".pvtu";
+    entries_.emplace_back(static_cast<double>(state.time), collection);
+    if (rank != 0) return file.string();
+    // the parallel file declares every array as the pieces have it (the same fields on every process)
+    std::string pvtu = "<?xml version=\"1.0\"?>\n";
+    pvtu += printf_string(R"(<VTKFile type="PUnstructuredGrid" version="1.0" byte_order="%s" header_type="UInt64">)",
+                          kByteOrder);
+    pvtu += "\n  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData Scalars=\"pressure\" Vectors=\"velocity\">\n";
+    std::string points;
+    for (std::size_t at = xml.find("<DataArray type="); at != std::string::npos; at = xml.find("<DataArray type=", at + 1)) {
+      const std::size_t end = xml.find(" format=", at);
+      const std::string decl = "<PDataArray" + xml.substr(at + 10, end - at - 10) + "/>";
+      if (decl.find("Name=\"TimeValue\"") != std::string::npos || decl.find("Name=\"step\"") != std::string::npos ||
+          decl.find("Name=\"connectivity\"") != std::string::npos || decl.find("Name=\"offsets\"") != std::string::npos ||
+          decl.find("Name=\"types\"") != std::string::npos)
+        continue;
+      if (decl.find("Name=\"Points\"") != std::string::npos) points = decl;
+      else pvtu += "      " + decl + "\n";
+    }
+    pvtu += "    </PPointData>\n    <PPoints>\n      " + points + "\n    </PPoints>\n";
+    for (int r = 0; r < ranks; ++r)
+      pvtu += printf_string(R"(    <Piece Source="%s_r%d.vtu"/>)", xml_escape(frame).c_str(), r) + "\n";
+    pvtu += "  </PUnstructuredGrid>\n</VTKFile>\n";
+    write_file_atomic(dir_ / collection, pvtu);
+  } else {
+    entries_.emplace_back(static_cast<double>(state.time), name);
+  }
 
   // The series is rewritten whole after every frame, so it always lists exactly the frames that exist.
   std::string pvd;

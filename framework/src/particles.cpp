@@ -3,6 +3,7 @@
 #include "talus/checkpoint.hpp"
 
 #include <stdexcept>
+#include <type_traits>
 
 namespace talus {
 
@@ -40,6 +41,9 @@ std::vector<Vec>& ParticleSet::vector(const std::string& name) {
 }
 
 std::size_t ParticleSet::add(const Vec& pos, const Vec& vel, Real mass, Real density, Kind k, std::int32_t tag) {
+  if (ghosts)
+    throw std::logic_error("ParticleSet::add: particles cannot be added to a distributed run once it has ghosts "
+                           "(a scene that adds particles during a run runs on one process)");
   x.push_back(pos);
   v.push_back(vel);
   m.push_back(mass);
@@ -86,6 +90,7 @@ static void for_each_field(ParticleSet& ps, std::map<std::string, ParticleSet::S
 
 void ParticleSet::permute(std::span<const Index> perm) {
   if (perm.size() != size()) throw std::invalid_argument("ParticleSet::permute: permutation has the wrong size");
+  if (ghosts) throw std::logic_error("ParticleSet::permute: reorder before the ghosts are appended");
   for_each_field(*this, scalars_, vectors_, [&](auto& a) {
     std::remove_reference_t<decltype(a)> tmp;
     apply_perm(a, perm, tmp);
@@ -94,6 +99,9 @@ void ParticleSet::permute(std::span<const Index> perm) {
 
 void ParticleSet::compact(std::span<const std::uint8_t> keep) {
   if (keep.size() != size()) throw std::invalid_argument("ParticleSet::compact: mask has the wrong size");
+  std::size_t ghosts_kept = 0;
+  for (std::size_t i = owned(); i < size(); ++i) ghosts_kept += keep[i] != 0;
+  ghosts = ghosts_kept;
   for_each_field(*this, scalars_, vectors_, [&](auto& a) { apply_keep(a, keep); });
 }
 
@@ -131,8 +139,69 @@ void ParticleSet::load(CheckpointReader& r) {
 
 std::size_t ParticleSet::count(Kind k) const {
   std::size_t c = 0;
-  for (Kind q : kind) c += (q == k);
+  for (std::size_t i = 0; i < owned(); ++i) c += (kind[i] == k);
   return c;
+}
+
+namespace {
+// Components of one element of a field in a particle record.
+template <class T>
+constexpr std::size_t components() {
+  if constexpr (std::is_same_v<T, Vec>) return kDim;
+  else if constexpr (std::is_same_v<T, Mat>) return kDim * kDim;
+  else return 1;
+}
+template <class T>
+void put(const T& v, double* out) {
+  if constexpr (std::is_same_v<T, Vec> || std::is_same_v<T, Mat>)
+    for (Eigen::Index k = 0; k < v.size(); ++k) out[k] = v.data()[k];
+  else if constexpr (std::is_enum_v<T>) out[0] = static_cast<double>(static_cast<std::underlying_type_t<T>>(v));
+  else out[0] = static_cast<double>(v);
+}
+template <class T>
+void take(const double* in, T& v) {
+  if constexpr (std::is_same_v<T, Vec> || std::is_same_v<T, Mat>)
+    for (Eigen::Index k = 0; k < v.size(); ++k) v.data()[k] = in[k];
+  else if constexpr (std::is_enum_v<T>) v = static_cast<T>(static_cast<std::underlying_type_t<T>>(in[0]));
+  else v = static_cast<T>(in[0]);
+}
+}  // namespace
+
+std::size_t ParticleSet::record_width() const {
+  std::size_t w = 0;
+  for_each_field(const_cast<ParticleSet&>(*this), const_cast<ParticleSet*>(this)->scalars_,
+                 const_cast<ParticleSet*>(this)->vectors_,
+                 [&](auto& a) { w += components<typename std::remove_reference_t<decltype(a)>::value_type>(); });
+  return w;
+}
+
+void ParticleSet::pack(std::span<const Index> which, std::vector<double>& out) const {
+  const std::size_t width = record_width(), base = out.size();
+  out.resize(base + width * which.size());
+  std::size_t offset = 0;  // of the field within a record
+  auto& self = const_cast<ParticleSet&>(*this);
+  for_each_field(self, self.scalars_, self.vectors_, [&](auto& a) {
+    using T = typename std::remove_reference_t<decltype(a)>::value_type;
+    for (std::size_t k = 0; k < which.size(); ++k) put<T>(a[which[k]], &out[base + k * width + offset]);
+    offset += components<T>();
+  });
+}
+
+void ParticleSet::write_records(std::span<const double> records, std::size_t first) {
+  const std::size_t width = record_width(), count = width ? records.size() / width : 0;
+  if (first + count > size()) throw std::invalid_argument("ParticleSet::write_records: past the last particle");
+  std::size_t offset = 0;
+  for_each_field(*this, scalars_, vectors_, [&](auto& a) {
+    using T = typename std::remove_reference_t<decltype(a)>::value_type;
+    for (std::size_t k = 0; k < count; ++k) take<T>(&records[k * width + offset], a[first + k]);
+    offset += components<T>();
+  });
+}
+
+void ParticleSet::append_records(std::span<const double> records) {
+  const std::size_t width = record_width(), count = width ? records.size() / width : 0, first = size();
+  for_each_field(*this, scalars_, vectors_, [&](auto& a) { a.resize(first + count); });
+  write_records(records, first);
 }
 
 }  // namespace talus

@@ -16,6 +16,7 @@
 #include "talus/checkpoint.hpp"
 #include "talus/boundary.hpp"
 #include "talus/fields.hpp"
+#include "talus/halo.hpp"
 #include "talus/kernel.hpp"
 #include "talus/output.hpp"
 #include "talus/plugin.hpp"
@@ -86,6 +87,7 @@ struct Simulation::Impl {
   std::unique_ptr<Shifting> shifting;
   std::unique_ptr<BodyForce> body_force;
   std::unique_ptr<Scheme> scheme;
+  std::unique_ptr<Distribution> distribution;
   std::unique_ptr<SchemeContext> context;
   json modules_json = json::object();
 
@@ -101,6 +103,10 @@ struct Simulation::Impl {
   std::vector<std::string> escaped_log;
 
   Impl(const SceneInput& in, const Registry& reg, RunOptions opt) : input(in), registry(reg), options(std::move(opt)) {}
+
+  /// Over several processes: the one that writes the run's files (every process writes its VTK pieces).
+  bool distributed() const { return halo::distributed(s); }
+  bool root() const { return !distributed() || s.distribution->rank() == 0; }
 
   template <class Family>
   std::unique_ptr<Family> make(const std::string& block, const std::string& fallback) {
@@ -138,6 +144,9 @@ struct Simulation::Impl {
       modules_json[name] = {{"family", "framework"}, {"parameters", params_json(p)}};
       blocks[name] = p;
     }
+    distribution = make<Distribution>("distribution");
+    s.distribution = distribution.get();
+    s.decomposition.imbalance_threshold = distribution->repartition_threshold();
     scene = make<Scene>("scene");
     kernel = make<Kernel>("kernel");
     rheology = make<Rheology>("rheology");
@@ -148,6 +157,7 @@ struct Simulation::Impl {
     body_force = make<BodyForce>("body_force");
     scheme = make<Scheme>("scheme");
     remove_escaped = blocks.at("sph").string("escape") == "remove_detached";
+    if (distributed()) check_distributable();
     context = std::make_unique<SchemeContext>(SchemeContext{
         s, *scene, *kernel, *rheology, *boundary, *free_surface, *solver, *shifting, *body_force, times, 0.0,
         [this](const std::string& name) -> const Params& { return blocks.at(name); },
@@ -158,6 +168,35 @@ struct Simulation::Impl {
       fs::path path = estimates_file;
       if (path.is_relative()) path = fs::absolute(fs::path(input.file()).parent_path() / path);
       read_estimates(path.lexically_normal().string());
+    }
+  }
+
+  /// What a run over several processes needs of its modules and options (InputError naming the alternatives).
+  void check_distributable() const {
+    const std::string where = " in a distributed run (" + std::to_string(s.distribution->size()) + " processes)";
+    if (!solver->solves_distributed_systems()) {
+      std::string names;
+      for (const RegistryEntry* e : registry.entries(PressureSolver::family))
+        if (auto probe = second_solver_of(e->name); probe && probe->solves_distributed_systems())
+          names += (names.empty() ? "" : ", ") + e->name;
+      throw InputError(input.file() + ": pressure_solver.type = " + solver->name() + " solves on one process only" +
+                       where + "; use " + (names.empty() ? "a distributed solver" : names) +
+                       " (e.g. --set pressure_solver.type=belos --set pressure_solver.preconditioner=MueLu)");
+    }
+    if (scheme->name() != "isph")
+      throw InputError(input.file() + ": scheme.type = " + scheme->name() + " is not available" + where +
+                       "; use isph, or one process");
+    if (options.resume) throw InputError("talus run --resume: resuming is not available" + where);
+  }
+  /// A pressure solver of that name with its defaults (nullptr if it cannot be made so).
+  std::unique_ptr<PressureSolver> second_solver_of(const std::string& type) const {
+    try {
+      ParamDecl d;
+      registry.find(PressureSolver::family, type).declare(d);
+      Params vp = SceneInput::parse("{}", "defaults").validate("pressure_solver", d, true);
+      return registry.create<PressureSolver>(type, vp);
+    } catch (const std::exception&) {
+      return nullptr;
     }
   }
 
@@ -187,6 +226,8 @@ struct Simulation::Impl {
       if (is_material(s.particles.kind[i])) initial_mass += s.particles.m[i];
     if (initial_material == 0) throw RunError("scene '" + scene->name() + "' created no material particles");
     scheme->start();
+    // distributed: every process made the whole scene; from here on each keeps its subdomain and ghosts
+    if (distributed()) halo::redistribute(s, support * (1.0 + blocks.at("sph").real("neighbour_skin")), [] {});
   }
 
   /// After a step: finite state, and material particles outside the domain removed (detached grains) or a failure.
@@ -195,11 +236,18 @@ struct Simulation::Impl {
     const auto& P = s.pairs;
     std::vector<std::uint8_t> keep;
     const Real support2 = support * support;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
+    // distributed: a process that finds a failure tells the others, so that all stop together with its diagnosis
+    std::string failure;
+    auto fail = [&](std::string why) {
+      if (failure.empty()) failure = std::move(why);
+    };
+    for (std::size_t i = 0; i < ps.owned() && failure.empty(); ++i) {
       if (!is_material(ps.kind[i])) continue;
-      if (!ps.v[i].allFinite() || !ps.x[i].allFinite())
-        throw RunError("velocity or position is not finite at step " + std::to_string(s.step) + " (t = " +
-                       fmt(s.time) + " s, particle id " + std::to_string(ps.id[i]) + "): the run diverged");
+      if (!ps.v[i].allFinite() || !ps.x[i].allFinite()) {
+        fail("velocity or position is not finite at step " + std::to_string(s.step) + " (t = " + fmt(s.time) +
+             " s, particle id " + std::to_string(ps.id[i]) + "): the run diverged");
+        break;
+      }
       bool outside = false;
       for (int k = 0; k < kDim; ++k)
         outside = outside || (!s.domain.periodic[k] &&
@@ -211,15 +259,26 @@ struct Simulation::Impl {
         detached = !(is_material(ps.kind[P.j[q]]) && P.r[q] * P.r[q] < support2);
       const std::string where = "particle id " + std::to_string(ps.id[i]) + " left the domain at t = " + fmt(s.time) +
                                 " s, position (" + fmt(ps.x[i][0]) + ", " + fmt(ps.x[i][1]) + ") m";
-      if (!remove_escaped || !detached)
-        throw RunError(where + (detached ? "" : " together with its neighbours") +
-                       ": it crossed a wall or the domain is too small");
+      if (!remove_escaped || !detached) {
+        fail(where + (detached ? "" : " together with its neighbours") + ": it crossed a wall or the domain is too small");
+        break;
+      }
       if (keep.empty()) keep.assign(ps.size(), 1);
       keep[i] = 0;
       ++escaped_particles;
       escaped_mass += ps.m[i];
       if (escaped_log.size() < 20) escaped_log.push_back(where);
     }
+    if (distributed()) {
+      double failed[2] = {failure.empty() ? 0.0 : 1.0, static_cast<double>(s.distribution->rank())};
+      double first = failure.empty() ? 1e9 : failed[1];
+      s.distribution->max({failed, 1});
+      s.distribution->min({&first, 1});
+      if (failed[0] > 0 && failure.empty())
+        failure = "process " + std::to_string(static_cast<int>(first)) + " stopped the run (its diagnosis is in its "
+                  "output; the first such process's is printed by it)";
+    }
+    if (!failure.empty()) throw RunError(failure);
     if (!keep.empty()) {
       ps.compact(keep);
       scheme->particles_changed();
@@ -241,7 +300,7 @@ struct Simulation::Impl {
                                "free_surface_particles"};
     scheme->diagnostic_columns(c);
     Columns sc;
-    scene->diagnostics(s, sc);
+    scene->diagnostics(halo::gathered(s), sc);
     for (auto& [k, v] : sc) c.push_back(k);
     return c;
   }
@@ -250,17 +309,22 @@ struct Simulation::Impl {
     const auto& ps = s.particles;
     double ke = 0, pe = 0, vmax = 0;
     std::size_t nfs = 0;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
+    for (std::size_t i = 0; i < ps.owned(); ++i) {
       if (!is_material(ps.kind[i])) continue;
       ke += 0.5 * ps.m[i] * ps.v[i].squaredNorm();
       pe -= ps.m[i] * s.gravity.dot(ps.x[i]);
       vmax = std::max(vmax, ps.v[i].norm());
       nfs += ps.free_surface[i];
     }
+    if (distributed()) {
+      double sums[3] = {ke, pe, static_cast<double>(nfs)};
+      s.distribution->sum(sums);
+      ke = sums[0], pe = sums[1], nfs = static_cast<std::size_t>(sums[2]), vmax = halo::max(s, vmax);
+    }
     std::vector<double> r{s.time, static_cast<double>(s.step), s.dt, ke, pe, vmax, static_cast<double>(nfs)};
     scheme->diagnostic_values(r);
     Columns sc;
-    scene->diagnostics(s, sc);
+    scene->diagnostics(halo::gathered(s), sc);
     for (auto& [k, v] : sc) r.push_back(v);
     return r;
   }
@@ -275,14 +339,19 @@ struct Simulation::Impl {
     j["reason"] = reason;
     j["modules"] = modules_json;
     const auto& ps = s.particles;
-    j["particles"] = {{"material", ps.count(Kind::material)},
-                      {"wall", ps.count(Kind::wall)},
-                      {"gate", ps.count(Kind::gate)},
-                      {"total", ps.size()},
+    double counts[5] = {double(ps.count(Kind::material)), double(ps.count(Kind::wall)), double(ps.count(Kind::gate)),
+                        double(ps.owned()), 0.0};
+    for (std::size_t i = 0; i < ps.owned(); ++i)
+      if (is_material(ps.kind[i])) counts[4] += ps.m[i];
+    if (distributed()) s.distribution->sum(counts);
+    const auto total = static_cast<std::size_t>(counts[3]);
+    const double mass = counts[4];
+    j["particles"] = {{"material", static_cast<std::size_t>(counts[0])},
+                      {"wall", static_cast<std::size_t>(counts[1])},
+                      {"gate", static_cast<std::size_t>(counts[2])},
+                      {"total", total},
                       {"initial_material", initial_material}};
-    double mass = 0;
-    for (std::size_t i = 0; i < ps.size(); ++i)
-      if (is_material(ps.kind[i])) mass += ps.m[i];
+    if (distributed()) j["distribution"] = distribution_json();
     j["mass"] = {{"initial", initial_mass}, {"final", mass}};
     j["escaped"] = {{"particles", escaped_particles}, {"mass", escaped_mass},
                     {"mass_fraction", initial_mass > 0 ? escaped_mass / initial_mass : 0.0}, {"first", escaped_log}};
@@ -297,7 +366,7 @@ struct Simulation::Impl {
     for (const auto& [k, v] : times.all()) wt["stages"][k] = v;
     j["wall_time"] = wt;
     j["steps_per_second"] = wall > 0 ? s.step / wall : 0.0;
-    j["particle_steps_per_second"] = wall > 0 ? s.step * static_cast<double>(ps.size()) / wall : 0.0;
+    j["particle_steps_per_second"] = wall > 0 ? s.step * static_cast<double>(total) / wall : 0.0;
     json dt;
     if (!dt_history.empty()) {
       std::vector<Real> d = dt_history;
@@ -316,6 +385,31 @@ struct Simulation::Impl {
     return j;
   }
 
+  /// summary.json "distribution": per process owned and ghost particles, load imbalance, repartitions, traffic.
+  json distribution_json() const {
+    const auto& ps = s.particles;
+    const auto& dec = s.decomposition;
+    const double rebuilds = static_cast<double>(std::max<std::size_t>(dec.rebuilds, 1));
+    std::vector<double> mine{double(ps.owned()), double(ps.ghosts), dec.ghost_ratio_sum / rebuilds,
+                             dec.refresh_bytes, double(dec.refreshes)};
+    for (const auto& [k, v] : s.distribution->counters()) mine.push_back(v);
+    std::vector<std::size_t> counts;
+    const std::vector<double> all = s.distribution->all_gather(mine, mine.size(), counts);
+    json ranks = json::array();
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+      const double* v = &all[r * mine.size()];
+      json e = {{"owned", v[0]}, {"ghosts", v[1]}, {"mean_ghosts_per_owned", v[2]},
+                {"ghost_refresh_bytes_received", v[3]}, {"ghost_refreshes", v[4]}};
+      std::size_t k = 5;
+      for (const auto& [name, value] : s.distribution->counters()) e[name] = v[k++];
+      ranks.push_back(e);
+    }
+    return {{"module", s.distribution->name()}, {"processes", s.distribution->size()},
+            {"imbalance", dec.imbalance}, {"imbalance_threshold", dec.imbalance_threshold},
+            {"repartitions", dec.repartitions}, {"migrated_particles", dec.migrated},
+            {"rebuilds", dec.rebuilds}, {"ranks", ranks}};
+  }
+
   /// output.error_estimates, resolved against the scene file the run began with (a resumed run: from its checkpoint).
   std::optional<detail::ErrorEstimates> estimates;
   void read_estimates(const std::string& path) {
@@ -327,7 +421,11 @@ struct Simulation::Impl {
   void write_csv_frame(const fs::path& dir) {
     std::ostringstream o;
     o << "id,kind,x,y,vx,vy,p,rho_sum,free_surface,shear_rate,eta\n" << std::setprecision(9);
-    const auto& ps = s.particles;
+    const auto& ps = halo::gathered(s).particles;  // collective
+    if (!root()) {
+      ++csv_frame_count;
+      return;
+    }
     for (std::size_t i = 0; i < ps.size(); ++i)
       o << ps.id[i] << ',' << int(ps.kind[i]) << ',' << ps.x[i][0] << ',' << ps.x[i][1] << ',' << ps.v[i][0] << ','
         << ps.v[i][1] << ',' << ps.p[i] << ',' << ps.rho_sum[i] << ',' << int(ps.free_surface[i]) << ','
@@ -448,15 +546,56 @@ struct Simulation::Impl {
   bool results_final = true;
   std::vector<std::string> warnings;
 
+  /// The scene's results from every process's particles, computed (and its files written) by rank 0.
+  void scene_results(Columns& results, const fs::path& dir) {
+    const State& all = halo::gathered(s);
+    if (root()) scene->results(all, results, dir);
+  }
+  /// A frame: one .vtu, or per process a piece of its owned particles and rank 0's .pvtu.
+  void write_vtk(VtkSeries& vtk) {
+    if (!distributed()) {
+      vtk.write(s);
+      return;
+    }
+    State piece;
+    piece.particles = s.particles;
+    std::vector<std::uint8_t> keep(s.particles.size(), 1);
+    std::fill(keep.begin() + static_cast<std::ptrdiff_t>(s.particles.owned()), keep.end(), 0);
+    piece.particles.compact(keep);
+    piece.time = s.time, piece.step = s.step;
+    vtk.write(piece, s.distribution->rank(), s.distribution->size());
+  }
+  /// SIGINT/SIGTERM received (by any process: all stop after the same step).
+  int interrupted() const {
+    const int sig = detail::InterruptGuard::received();
+    if (!distributed()) return sig;
+    return static_cast<int>(halo::max(s, static_cast<double>(sig)));
+  }
+
   RunOutcome run() {
     const auto wall0 = Clock::now();
     fs::path dir = options.output_dir;
     if (dir.empty()) dir = fs::path("results") / fs::path(input.file()).stem();
     const fs::path scene_file = fs::exists(input.file()) ? fs::path(input.file()) : fs::path();
-    const detail::RunFolder folder = options.resume ? detail::RunFolder(dir, detail::RunFolder::Resume{})
-                                                    : detail::RunFolder(dir, options.overwrite, scene_file);
+    // distributed: rank 0 owns the folder (and says whether it could make it); the others write only VTK pieces
+    std::optional<detail::RunFolder> folder;
+    {
+      std::string problem;
+      try {
+        if (root())
+          folder.emplace(options.resume ? detail::RunFolder(dir, detail::RunFolder::Resume{})
+                                        : detail::RunFolder(dir, options.overwrite, scene_file));
+      } catch (const std::exception& e) {
+        if (!distributed()) throw;
+        problem = e.what();
+      }
+      if (distributed() && halo::max(s, problem.empty() ? 0.0 : 1.0) > 0.0) {
+        if (root()) throw InputError(problem);
+        throw InputError("rank 0 could not prepare the output folder " + dir.string());
+      }
+    }
     const detail::InterruptGuard interrupt;
-    if (!options.resume)
+    if (!options.resume && root())
       write_file_atomic(dir / "scene.yaml",
                         "# scene as run (overrides applied) from " + input.file() + "\n" + input.text());
     std::string status = "completed", reason;
@@ -469,20 +608,22 @@ struct Simulation::Impl {
     OutputState o;  // the step of the last frame and diagnostics row, the next output times
     auto write_frame = [&] {
       if (o.any_frame && o.frame_step == s.step) return;  // never the same state twice
-      if (vtk) mark_flowing(), vtk->write(s);
+      if (vtk) mark_flowing(), write_vtk(*vtk);
       if (csv_frames) write_csv_frame(dir);
       o.frame_step = s.step, o.any_frame = true;
-      folder.update_manifest();
+      if (folder) folder->update_manifest();
     };
     auto write_row = [&] {
       if (o.any_row && o.row_step == s.step) return;
-      csv->row(diag_row());
+      const std::vector<double> row = diag_row();  // collective: every process computes it
+      if (csv) csv->row(row);
       o.row_step = s.step, o.any_row = true;
     };
     const Real ck_dt = out.real("checkpoint_interval"), ck_wall = out.real("checkpoint_wall_interval");
     Real next_checkpoint = ck_dt;
     auto last_checkpoint_wall = Clock::now();
     auto checkpoint = [&](const std::string& stop) {
+      if (distributed()) return;  // checkpoints are those of one process (docs/distributed.md)
       save_checkpoint(dir, stop, o, vtk.get());
       last_checkpoint_wall = Clock::now();
     };
@@ -496,8 +637,9 @@ struct Simulation::Impl {
         vtk->restore(frames);
       }
       if (options.resume) truncate_diagnostics(dir / "diagnostics.csv", o.row_step);
-      csv = std::make_unique<CsvSeries>(dir / "diagnostics.csv", diag_columns(), options.resume);
-      if (!options.quiet) progress = std::make_unique<Progress>(end_time, options.plain_progress);
+      const std::vector<std::string> columns = diag_columns();  // collective
+      if (root()) csv = std::make_unique<CsvSeries>(dir / "diagnostics.csv", columns, options.resume);
+      if (!options.quiet && root()) progress = std::make_unique<Progress>(end_time, options.plain_progress);
       const Real frame_dt = out.real("interval");
       const Real diag_dt = out.real("diagnostics_interval");
       Real& next_frame = o.next_frame;
@@ -521,7 +663,7 @@ struct Simulation::Impl {
         scheme->advance();
         dt_history.push_back(s.dt);
         check_state();
-        const bool done = scene->finished(s, why);
+        const bool done = scene->finished(halo::gathered(s), why);
         auto t = times.time("output");
         if ((diag_dt > 0 ? s.time >= next_diag : s.step % 10 == 0) || done) {
           write_row();
@@ -542,7 +684,7 @@ struct Simulation::Impl {
           status = "finished", reason = why, scene_done = true;
           break;
         }
-        if (const int sig = detail::InterruptGuard::received()) {
+        if (const int sig = interrupted()) {
           status = "interrupted";
           reason = std::string(sig == SIGINT ? "SIGINT" : "SIGTERM") + " received: stopped after step " +
                    std::to_string(s.step) + " (t = " + fmt(s.time) + " s)";
@@ -557,7 +699,7 @@ struct Simulation::Impl {
         write_row();
         write_frame();
       }
-      scene->results(s, results, dir);
+      scene_results(results, dir);
       judge(status, reason, scene_done);
       if (progress) progress->finish(status + ": " + reason);
     } catch (const RunError& e) {
@@ -571,7 +713,7 @@ struct Simulation::Impl {
       } catch (...) {
       }
       try {
-        scene->results(s, results, dir);
+        scene_results(results, dir);
       } catch (...) {
       }
     } catch (const OutputError& e) {  // e.g. the disk is full: the summary, small, may still fit
@@ -585,8 +727,9 @@ struct Simulation::Impl {
                 " detached particle(s) left the domain and were removed (mass fraction " +
                 fmt(initial_mass > 0 ? escaped_mass / initial_mass : 0.0) + ", see escaped in summary.json)";
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-    write_file_atomic(dir / "summary.json", summary_json(status, reason, wall, results).dump(2) + "\n");
-    folder.update_manifest();
+    const json summary = summary_json(status, reason, wall, results);  // collective
+    if (root()) write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+    if (folder) folder->update_manifest();
     return {status, reason, dir, warnings};
   }
 

@@ -153,6 +153,9 @@ struct BelosSolver::Impl {
 
   bool has_preconditioner() const { return preconditioner || multigrid; }
   void build(const SparseSystem& A);
+  void build_distributed(const SparseSystem& A);
+  void finish_build(const RCP<const Map>& col_map, const SparseSystem& A, std::size_t rows, std::size_t local_nnz,
+                    const std::vector<LO>& entries, const std::vector<std::size_t>& row_ptr);
   void write_values(const SparseSystem& A);
   template <class HostValues>
   void copy_values(const SparseSystem& A, const HostValues& to) const;
@@ -307,6 +310,7 @@ BelosSolver::~BelosSolver() = default;
 // A new pattern: the Tpetra matrix of this process's rows, built from local arrays (column indices sorted by local
 // index, as Tpetra requires), a new preconditioner and linear problem.
 void BelosSolver::Impl::build(const SparseSystem& A) {
+  if (A.distributed()) return build_distributed(A);
   const auto global_n = static_cast<Tpetra::global_size_t>(A.n);
   if (!row_map || row_map->getGlobalNumElements() != global_n) {
     row_map = rcp(new Map(global_n, GO(0), comm));  // contiguous blocks of rows
@@ -400,6 +404,95 @@ void BelosSolver::Impl::build(const SparseSystem& A) {
   solver->setProblem(problem);
 }
 
+// A distributed system (SparseSystem::global): this process's rows are its owned particles, numbered process by
+// process (a contiguous map), its columns those rows and the ghosts they reference.
+void BelosSolver::Impl::build_distributed(const SparseSystem& A) {
+  const std::size_t rows = A.owned;
+  row_map = rcp(new Map(Teuchos::OrdinalTraits<Tpetra::global_size_t>::invalid(), rows, GO(0), comm));
+  X = rcp(new MV(row_map, 1));
+  B = rcp(new MV(row_map, 1));
+  gather = Teuchos::null;
+  X_full = Teuchos::null;
+  first_row = 0;
+  value_offset = 0;
+  const std::size_t local_nnz = static_cast<std::size_t>(A.row_ptr[rows]);
+  std::vector<GO> remote;
+  for (std::size_t k = 0; k < local_nnz; ++k) {
+    const auto c = static_cast<std::size_t>(A.col[k]);
+    if (c >= rows) remote.push_back(static_cast<GO>(A.global[c]));
+  }
+  std::sort(remote.begin(), remote.end());
+  remote.erase(std::unique(remote.begin(), remote.end()), remote.end());
+  std::vector<GO> gids(rows);
+  for (std::size_t i = 0; i < rows; ++i) gids[i] = static_cast<GO>(A.global[i]);
+  gids.insert(gids.end(), remote.begin(), remote.end());
+  const RCP<const Map> col_map = rcp(new Map(Teuchos::OrdinalTraits<Tpetra::global_size_t>::invalid(),
+                                             Teuchos::ArrayView<const GO>(gids), GO(0), comm));
+  std::vector<std::size_t> row_ptr(rows + 1);
+  std::vector<LO> entries(local_nnz);
+  value_source.resize(local_nnz);
+  std::vector<std::pair<LO, std::size_t>> row;
+  for (std::size_t i = 0; i <= rows; ++i) row_ptr[i] = static_cast<std::size_t>(A.row_ptr[i]);
+  for (std::size_t i = 0; i < rows; ++i) {
+    row.clear();
+    for (std::size_t k = row_ptr[i]; k < row_ptr[i + 1]; ++k) {
+      const auto c = static_cast<std::size_t>(A.col[k]);
+      const LO lid = c < rows ? static_cast<LO>(c)
+                              : static_cast<LO>(rows + static_cast<std::size_t>(
+                                                           std::lower_bound(remote.begin(), remote.end(),
+                                                                            static_cast<GO>(A.global[c])) -
+                                                           remote.begin()));
+      row.emplace_back(lid, k);
+    }
+    std::sort(row.begin(), row.end());
+    for (std::size_t k = 0; k < row.size(); ++k) entries[row_ptr[i] + k] = row[k].first, value_source[row_ptr[i] + k] = row[k].second;
+  }
+  finish_build(col_map, A, rows, local_nnz, entries, row_ptr);
+}
+
+// The matrix from local CSR arrays (local column indices of col_map, sorted per row), its preconditioner and problem.
+void BelosSolver::Impl::finish_build(const RCP<const Map>& col_map, const SparseSystem& A, std::size_t rows,
+                                     std::size_t local_nnz, const std::vector<LO>& entries_in,
+                                     const std::vector<std::size_t>& row_ptr_in) {
+  using RowPtr = CrsMatrix::local_graph_device_type::row_map_type::non_const_type;
+  using Entries = CrsMatrix::local_graph_device_type::entries_type::non_const_type;
+  using Values = CrsMatrix::local_matrix_device_type::values_type;
+  RowPtr row_ptr(Kokkos::ViewAllocateWithoutInitializing("row_ptr"), rows + 1);
+  Entries entries(Kokkos::ViewAllocateWithoutInitializing("entries"), local_nnz);
+  Values values(Kokkos::ViewAllocateWithoutInitializing("values"), local_nnz);
+  auto h_row_ptr = Kokkos::create_mirror_view(row_ptr);
+  auto h_entries = Kokkos::create_mirror_view(entries);
+  auto h_values = Kokkos::create_mirror_view(values);
+  for (std::size_t i = 0; i <= rows; ++i) h_row_ptr(i) = row_ptr_in[i];
+  for (std::size_t k = 0; k < local_nnz; ++k) h_entries(k) = entries_in[k];
+  copy_values(A, h_values);
+  Kokkos::deep_copy(row_ptr, h_row_ptr);
+  Kokkos::deep_copy(entries, h_entries);
+  Kokkos::deep_copy(values, h_values);
+  matrix = rcp(new CrsMatrix(row_map, col_map, row_ptr, entries, values));
+  matrix->expertStaticFillComplete(row_map, row_map);
+  problem = rcp(new Problem(matrix, X, B));
+  preconditioner = Teuchos::null;
+  multigrid = Teuchos::null;
+  RCP<OP> prec;
+  if (use_muelu) {
+    multigrid = muelu::create(matrix, *muelu_params);
+    prec = multigrid;
+  } else if (!preconditioner_name.empty()) {
+    preconditioner = Ifpack2::Factory::create<RowMatrix>(preconditioner_name, matrix);
+    preconditioner->setParameters(*ifpack2_params);
+    preconditioner->initialize();
+    prec = preconditioner;
+  }
+  if (prec) {
+    if (takes_left_preconditioner(*solver))
+      problem->setLeftPrec(prec);
+    else
+      problem->setRightPrec(prec);
+  }
+  solver->setProblem(problem);
+}
+
 template <class HostValues>
 void BelosSolver::Impl::copy_values(const SparseSystem& A, const HostValues& to) const {
   const std::size_t count = to.extent(0);
@@ -424,15 +517,29 @@ SolveStats BelosSolver::solve(const SparseSystem& A, std::span<const Real> b, st
   if (b.size() != A.n || x.size() != A.n || A.row_ptr.size() != A.n + 1)
     throw std::invalid_argument("belos solver: the sizes of A, b and x differ");
   SolveStats stats;
-  const double b_norm = std::sqrt(std::inner_product(b.begin(), b.end(), b.begin(), 0.0));
-  if (A.n == 0 || b_norm == 0.0) {
+  // the norm of this process's rows (all of b on one process or with a replicated system), summed over processes for
+  // a distributed one, so that every process takes the same branch
+  const std::size_t own = A.distributed() ? A.owned : A.n;
+  double b_norm2 = std::inner_product(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(own), b.begin(), 0.0);
+  if (A.distributed()) {
+    const double local = b_norm2;
+    Teuchos::reduceAll(*m.comm, Teuchos::REDUCE_SUM, 1, &local, &b_norm2);
+  }
+  const double b_norm = std::sqrt(b_norm2);
+  if ((A.n == 0 && !A.distributed()) || b_norm == 0.0) {
     std::fill(x.begin(), x.end(), 0.0);
     stats.converged = true;
     return stats;
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  const bool new_pattern = !m.has_pattern || A.pattern_id != m.pattern_id || A.n != m.n || A.val.size() != m.nnz;
+  bool new_pattern = !m.has_pattern || A.pattern_id != m.pattern_id || A.n != m.n || A.val.size() != m.nnz;
+  if (A.distributed()) {  // every process builds (collectively) or none does
+    const int local = new_pattern ? 1 : 0;
+    int any = 0;
+    Teuchos::reduceAll(*m.comm, Teuchos::REDUCE_MAX, 1, &local, &any);
+    new_pattern = any != 0;
+  }
   try {
     if (new_pattern) {
       m.has_pattern = false;
@@ -476,7 +583,10 @@ SolveStats BelosSolver::solve(const SparseSystem& A, std::span<const Real> b, st
   } catch (const Belos::BelosError& e) {  // a breakdown, e.g. CG on an indefinite matrix
     stats.message = "belos " + m.solver_name + ": " + trilinos_message(e);
   }
-  if (m.gather) {
+  if (A.distributed()) {
+    auto xv = m.X->getData(0);
+    std::copy(xv.begin(), xv.end(), x.begin());
+  } else if (m.gather) {
     m.X_full->doImport(*m.X, *m.gather, Tpetra::INSERT);
     auto xv = m.X_full->getData(0);
     std::copy(xv.begin(), xv.end(), x.begin());

@@ -49,6 +49,7 @@ class BelosSolver final : public PressureSolver {
   explicit BelosSolver(const Params& params);
   ~BelosSolver() override;
 
+  bool solves_distributed_systems() const override { return true; }
   SolveStats solve(const SparseSystem& A, std::span<const Real> b, std::span<Real> x) override;
 
  private:

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "talus/geometry.hpp"
+#include "talus/halo.hpp"
 #include "talus/output.hpp"
 
 namespace talus::scenes {
@@ -129,6 +130,10 @@ void ColumnCollapse::build(State& s, std::vector<WallSegment>& walls) {
   s.rho0 = rho_;
   s.gravity = g_ * Vec(std::sin(theta_), -std::cos(theta_));
   const Real H = ny * s.dx;
+  if (halo::distributed(s) && schedule_.size() > 1)
+    throw RunError("scene.release_schedule with " + std::to_string(schedule_.size()) + " parts adds particles during "
+                   "the run, which a distributed run (mpirun with more than one process) does not do; run it on one "
+                   "process");
   // room for the whole schedule: every part's rows plus one spacing of placement gap each
   Real H_total = H;
   if (schedule_.size() > 1) {

@@ -1,7 +1,9 @@
 #include "isph.hpp"
 
 #include <cmath>
+#include <limits>
 
+#include "talus/halo.hpp"
 #include "talus/sph.hpp"
 
 namespace talus::scheme {
@@ -31,6 +33,14 @@ void Isph::setup(SchemeContext& c) {
     projection.fail("density_correction", "projection.density_correction = position corrects the density by moving "
                     "particles; it needs projection.source = divergence (got '" + projection.string("source") +
                     "', which corrects it by a pressure already)");
+  if (halo::distributed(c.state)) {  // what a distributed run does not do (yet): refused before any particle exists
+    if (density_correction_->enabled())
+      projection.fail("density_correction", "projection.density_correction = position is not available in a "
+                      "distributed run (mpirun with more than one process); run it on one process");
+    if (projection_->options().complementarity)
+      projection.fail("no_tension_method", "projection.no_tension_method = complementarity is not available in a "
+                      "distributed run (mpirun with more than one process); use clamp, or one process");
+  }
   if (density_correction_->enabled() && c.boundary.pressure_in_ppe())
     projection.fail("density_correction", "projection.density_correction = position needs walls outside the "
                     "pressure equation (boundary.pressure other than ppe)");
@@ -41,25 +51,33 @@ void Isph::start() {
   c_->shifting.setup(c_->state, c_->kernel);
 }
 
-/// One ISPH step (He & Liang, eqs. 11-24).
+/// One ISPH step (He & Liang, eqs. 11-24). halo::refresh: in a distributed run the ghosts take their owners' values
+/// after each stage whose results neighbours read (nothing on one process).
 void Isph::advance() {
   State& s = c_->state;
   StageTimes& t = c_->times;
   update_particle_set(s);                          // gates removed, release stages added (boundary, scene)
-  geometry_->update_neighbours(s, d_, t);          // Verlet list, cell order, matrix pattern
+  geometry_->update_neighbours(s, d_, t);          // Verlet list, cell order, matrix pattern, ghosts
+  halo::refresh(s);
   stress_->mark_participants(s, d_);               // who enters the shear sums, with which velocity
   geometry_->refresh(s, d_.shear_use, t);          // kernel at x^n, corrected gradients (eqs. 7-8)
   stress_->strain_rate(s, d_, t);                  // eq. 23
+  halo::refresh(s);
   stress_->stress(s, d_, t);                       // eqs. 1-4 (rheology plug-in)
+  halo::refresh(s);
   const Real dt = s.dt = time_step_->select(s, c_->rheology, c_->end_time);  // CFL, viscous, body force
   predictor_->predict(s, d_, dt, t);               // eqs. 11-14, implicit viscous step, body forces
+  halo::refresh(s);
   geometry_->refresh(s, {}, t);                    // kernel and correction at x*
   detect_free_surface(s);                          // summation density, eq. 24 (free-surface plug-in)
+  halo::refresh(s);
   project(dt);                                     // eqs. 17-19: assembly, solve, no tension
   corrector_->correct(s, d_, dt, t);               // eqs. 15-16, 20-21
   density_correction_->apply(s, d_, dt, t);        // optional: projection.density_correction = position
+  halo::refresh(s);
   shift(s, dt);                                    // shifting plug-in
   c_->boundary.constrain(s);                       // e.g. dummy_particles' penetration = clamp
+  halo::refresh(s);
   time_step_->observe(s);                          // the step's largest acceleration, for the next step
   s.time += dt;
   ++s.step;
@@ -67,7 +85,8 @@ void Isph::advance() {
 
 void Isph::update_particle_set(State& s) {
   bool changed = c_->boundary.update(s);
-  changed = c_->scene.update(s) || changed;
+  changed = c_->scene.update(s) || changed;  // distributed: this process's particles, ghosts included
+  if (halo::distributed(s)) changed = halo::max(s, changed ? 1.0 : 0.0) > 0.0;  // all processes rebuild, or none
   if (changed) particles_changed(), time_step_->restart();  // rows may mean other particles; a new free surface
 }
 
@@ -99,15 +118,19 @@ struct DensityStats {
 DensityStats density_stats(const State& s, Real rho_ref) {
   const auto& ps = s.particles;
   DensityStats d;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  double n = 0;
+  d.max_error = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < ps.owned(); ++i) {
     if (!is_material(ps.kind[i]) || !(ps.rho_sum[i] > 0)) continue;
     d.area += ps.m[i] / ps.rho_sum[i];
     if (ps.free_surface[i]) continue;
     const double e = (ps.rho_sum[i] - rho_ref) / rho_ref;
-    d.mean_error += e, d.max_error = n ? std::max(d.max_error, e) : e, ++n;
+    d.mean_error += e, d.max_error = std::max(d.max_error, e), ++n;
   }
-  if (n) d.mean_error /= static_cast<double>(n);
+  d.area = halo::sum(s, d.area), d.mean_error = halo::sum(s, d.mean_error), n = halo::sum(s, n);
+  d.max_error = halo::max(s, d.max_error);
+  if (n > 0) d.mean_error /= n;
+  else d.max_error = 0.0;
   return d;
 }
 double finite_or_zero(Real v) { return std::isfinite(v) ? v : 0.0; }

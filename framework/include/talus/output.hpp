@@ -28,6 +28,10 @@ class VtkSeries {
   VtkSeries(std::filesystem::path dir, std::string basename);
   /// Write frame number `frame` at simulated time `time`; returns the file name.
   std::string write(const State& state);
+  /// A distributed run: every process writes its piece `<base>_<frame>_r<rank>.vtu` (its owned particles: pass a
+  /// state without ghosts), rank 0 also `<base>_<frame>.pvtu` listing the pieces; the .pvd series lists the .pvtu
+  /// files, so ParaView opens a distributed run as a serial one. Collective in the sense that every process calls it.
+  std::string write(const State& state, int rank, int ranks);
   std::size_t frames() const { return entries_.size(); }
   /// The frames written so far (time, file name): a resumed run continues the series from them.
   const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }

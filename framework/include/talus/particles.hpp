@@ -35,6 +35,10 @@ struct ParticleSet {
   std::vector<std::int32_t> wall_tag;      ///< index of the wall a boundary particle belongs to, -1 for material
 
   std::size_t size() const { return x.size(); }
+  /// Distributed runs: the last `ghosts` particles are copies of other processes' particles (within the kernel support
+  /// plus the Verlet skin of this process's own); the first owned() are this process's. One process: no ghosts.
+  std::size_t ghosts = 0;
+  std::size_t owned() const { return size() - ghosts; }
 
   /// Named extra fields. `output` marks fields written to the VTK frames.
   std::vector<Real>& add_scalar(const std::string& name, bool output = true);
@@ -56,7 +60,16 @@ struct ParticleSet {
   void permute(std::span<const Index> perm);
   /// Remove every particle with keep[i] == 0.
   void compact(std::span<const std::uint8_t> keep);
-  std::size_t count(Kind k) const;
+  std::size_t count(Kind k) const;  ///< owned particles of kind k
+  /// Particle records for moving particles between processes: every field (extra fields included, in name order) of
+  /// particle i as record_width() doubles. Processes of one run have the same fields, so their records match.
+  std::size_t record_width() const;
+  void pack(std::span<const Index> which, std::vector<double>& out) const;  ///< appends the records of `which`
+  /// Append particles from records (ids as recorded; the id counter is not advanced).
+  void append_records(std::span<const double> records);
+  /// Overwrite particles first, first + 1, ... with records (a ghost refresh).
+  void write_records(std::span<const double> records, std::size_t first);
+  std::int64_t next_id() const { return next_id_; }
   /// Every field, the extra fields with their names and output flags, and the next id (checkpoints).
   void save(CheckpointWriter& w) const;
   void load(CheckpointReader& r);

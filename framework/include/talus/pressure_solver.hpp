@@ -27,6 +27,13 @@ struct SparseSystem {
   /// preconditioner (CG still converges to the tolerance; it may need more iterations). 0 means "unknown": a new
   /// pattern always gets a new preconditioner.
   std::uint64_t ordering_id = 0;
+  /// Distributed runs (several processes): rows [0, owned) are this process's particles, the others its ghosts
+  /// (assembled, not solved); global[i] is the global index of local row and column i (halo::global_rows: owned rows
+  /// numbered process by process). b and x have n entries; a solver reads b and writes x on the owned rows only.
+  /// Empty on one process: the whole system is here.
+  std::vector<long long> global;
+  std::size_t owned = 0;
+  bool distributed() const { return !global.empty(); }
 };
 
 struct SolveStats {
@@ -41,6 +48,9 @@ struct SolveStats {
 class PressureSolver : public Module {
  public:
   static constexpr const char* family = "pressure_solver";
+  /// True when the solver takes distributed systems (SparseSystem::global); the framework refuses a distributed run
+  /// with a solver that does not.
+  virtual bool solves_distributed_systems() const { return false; }
   /// Solve A x = b. On entry x holds the initial guess (the previous pressure: warm start).
   virtual SolveStats solve(const SparseSystem& A, std::span<const Real> b, std::span<Real> x) = 0;
   /// Solve A x_k = b_k for several right-hand sides with one matrix (the velocity components of the implicit stress

@@ -1,15 +1,36 @@
 #pragma once
 /// The simulation state every module sees: particles, pairs, discretisation constants and time.
+#include "talus/distribution.hpp"
 #include "talus/neighbours.hpp"
 #include "talus/particles.hpp"
 
+#include <memory>
 #include <span>
 #include <vector>
 
 namespace talus {
 
+/// How the particles of a distributed run are spread (framework/src/distribution.cpp keeps it); empty on one process.
+struct Decomposition {
+  std::vector<Box> regions;              ///< each process's region, from the last partition
+  std::vector<Index> ghost_source;       ///< the owned particles sent as ghosts, in plan order
+  bool planned = false;                  ///< the ghost plan matches the particles
+  Real imbalance_threshold = 1.1;        ///< repartition when the largest load exceeds this many times the mean
+  Real imbalance = 1.0;                  ///< largest load / mean load at the last rebuild (load: neighbour count)
+  std::size_t repartitions = 0, migrated = 0, rebuilds = 0;
+  std::size_t refreshes = 0;             ///< ghost refreshes
+  double refresh_bytes = 0.0;            ///< bytes received by this process in ghost refreshes, in total
+  double ghost_ratio_sum = 0.0;          ///< sum over rebuilds of ghosts / owned (for the mean)
+  std::int64_t id_watermark = -1;        ///< particles with an id above it were added since the last distribution
+  std::size_t gathered_step = static_cast<std::size_t>(-1);  ///< the step `gathered` was made at
+  std::shared_ptr<struct State> gathered;  ///< every process's owned particles (the scenes' view), on every process
+};
+
 struct State {
   ParticleSet particles;
+  /// The run's processes: nullptr or a SerialDistribution on one process (framework/src/distribution.cpp).
+  Distribution* distribution = nullptr;
+  Decomposition decomposition;
   PairList pairs;
   Domain domain;
   Real dx = 0.0;    ///< initial particle spacing [m]

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "talus/halo.hpp"
 #include "talus/sph.hpp"
 
 namespace talus::isph {
@@ -40,17 +41,22 @@ void Geometry::update_neighbours(State& s, StepData& d, StageTimes& times) {
   auto& ps = s.particles;
   if (!d.need_rebuild) {
     Real maxd2 = 0.0;
-    for (std::size_t i = 0; i < ps.size(); ++i)
+    for (std::size_t i = 0; i < ps.owned(); ++i)
       maxd2 = std::max(maxd2, s.domain.difference(ps.x[i], x_at_build_[i]).squaredNorm());
     d.need_rebuild = 4.0 * maxd2 > d.skin * d.skin;
   }
+  // over processes: every one rebuilds when one must (its particles moved, or were added or removed)
+  if (halo::distributed(s)) d.need_rebuild = halo::max(s, d.need_rebuild ? 1.0 : 0.0) > 0.0;
   if (!d.need_rebuild) return;
   auto t = times.time("neighbours");
-  if (d.rebuilds % opt_.sort_interval == 0) {
-    std::vector<Index> perm = search_.cell_order(ps.x, s.domain, d.support + d.skin);
-    ps.permute(perm);
-    ++d.ordering;
-  }
+  const bool distributed = halo::distributed(s);
+  halo::redistribute(s, d.support + d.skin, [&] {
+    if (d.rebuilds % opt_.sort_interval == 0 || distributed) {  // migration changes the rows anyway
+      std::vector<Index> perm = search_.cell_order(ps.x, s.domain, d.support + d.skin);
+      ps.permute(perm);
+      ++d.ordering;
+    }
+  });
   x_at_build_ = ps.x;
   build_list(s, d);
   ++d.rebuilds;
@@ -62,6 +68,8 @@ void Geometry::build_list(State& s, StepData& d) {
   search_.build(x_at_build_, s.domain, d.support + d.skin, s.pairs);
   build_pattern(s, d);
   d.A.pattern_id = search_.graph_id();
+  d.A.global = halo::global_rows(s);  // distributed: the rows' global numbering (empty on one process)
+  d.A.owned = s.particles.owned();
 }
 
 /// Every Verlet pair plus the diagonal, columns sorted. Rebuilt only with the neighbour list, so between rebuilds the

@@ -5,6 +5,7 @@
 
 #include "../complementarity.hpp"
 #include "../format.hpp"
+#include "talus/halo.hpp"
 #include "talus/scene.hpp"
 
 namespace talus::isph {
@@ -60,6 +61,9 @@ void Projection::assemble(State& s, StepData& d, Real dt, StageTimes& times) {
     // the Dirichlet value of the free surface must be in place before the rows of its neighbours are assembled
     if (is_material(ps.kind[i]) && ps.free_surface[i]) ps.p[i] = opt_.surface_overburden ? surface_value(s, i) : 0.0;
   }
+  // distributed: the ghosts' known pressures (walls set by the boundary, the free surface's values) as their owners
+  // computed them, from complete neighbourhoods
+  halo::refresh(s, ps.p);
   const bool first_order = opt_.laplacian_first_order;
   const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
   d.per_pair_walls = boundary_.pressure_per_pair();
@@ -177,6 +181,7 @@ void Projection::solve(State& s, StepData& d, StageTimes& times) {
   auto t = times.time("pressure_solve");
   auto& ps = s.particles;
   SolveStats st = solver_.solve(d.A, d.rhs, ps.p);
+  halo::refresh(s, ps.p);  // distributed: the ghosts' pressures from their owners' rows
   ++d.ppe_solves;
   d.ppe_iterations_total += st.iterations;
   d.ppe_iterations_max = std::max(d.ppe_iterations_max, st.iterations);

@@ -1,5 +1,7 @@
 #include "talus/isph/time_step.hpp"
 
+#include "talus/halo.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -27,10 +29,15 @@ TimeStep::Options TimeStep::Options::parse(const Params& time, const Params& str
 Real TimeStep::select(const State& s, const Rheology& rheology, Real end_time) {
   const auto& ps = s.particles;
   Real vmax = 0.0, etamax = 0.0;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  for (std::size_t i = 0; i < ps.owned(); ++i) {
     if (!is_material(ps.kind[i])) continue;
     vmax = std::max(vmax, ps.v[i].norm());
     etamax = std::max(etamax, ps.eta[i]);
+  }
+  if (halo::distributed(s)) {
+    double m[2] = {vmax, etamax};
+    s.distribution->max(m);
+    vmax = m[0], etamax = m[1];
   }
   const Real inf = std::numeric_limits<Real>::infinity();
   dt_cfl = vmax > 0 ? opt_.cfl * s.h / vmax : inf;
@@ -48,7 +55,7 @@ Real TimeStep::select(const State& s, const Rheology& rheology, Real end_time) {
   if (dt_cfl < dt) dt = dt_cfl, limit = "cfl";
   if (dt_viscous < dt) dt = dt_viscous, limit = "viscous";
   if (dt_force < dt) dt = dt_force, limit = "force";
-  dt_rheology = rheology.max_time_step(s);  // the law's own limit (infinity for most)
+  dt_rheology = halo::min(s, rheology.max_time_step(s));  // the law's own limit (infinity for most)
   if (dt_rheology < dt) dt = dt_rheology, limit = "rheology";
   if (s.time + dt > end_time && end_time > s.time) {
     dt = end_time - s.time;
@@ -70,11 +77,11 @@ Real TimeStep::select(const State& s, const Rheology& rheology, Real end_time) {
 void TimeStep::observe(const State& s) {
   const auto& ps = s.particles;
   acceleration = 0;
-  if (!(last_dt > 0) || v_start_.size() != ps.size()) return;
+  if (!(last_dt > 0)) return;
   Real dv = 0;
-  for (std::size_t i = 0; i < ps.size(); ++i)
+  for (std::size_t i = 0; i < ps.owned() && v_start_.size() == ps.size(); ++i)
     if (is_material(ps.kind[i])) dv = std::max(dv, (ps.v[i] - v_start_[i]).norm());
-  acceleration = dv / last_dt;
+  acceleration = halo::max(s, dv) / last_dt;
 }
 
 }  // namespace talus::isph

@@ -1,5 +1,7 @@
 #include "talus/isph/viscous_step.hpp"
 
+#include "talus/halo.hpp"
+
 #include <cmath>
 
 #include "../implicit_stress.hpp"
@@ -73,6 +75,8 @@ void ViscousStep::solve(State& s, StepData& d, Real dt, StageTimes& times) {
     M_.val.assign(A.val.size(), 0.0);
     M_.pattern_id = A.pattern_id;
     M_.ordering_id = A.ordering_id;
+    M_.global = A.global;
+    M_.owned = A.owned;
   }
   rhs_v_.resize(n);
   morris_v_.resize(n);
@@ -108,6 +112,7 @@ void ViscousStep::solve(State& s, StepData& d, Real dt, StageTimes& times) {
       if (is_material(ps.kind[a])) d.shear_v[a] = balanced ? d.vstar[a] : Vec(d.vstar[a] - dt * grad_p_lag_[a]);
     stress_.strain_rate(s, d, times);
     stress_.stress(s, d, times);
+    halo::refresh(s);
     solve_once(s, d, dt);
   }
   if (balanced)
@@ -158,6 +163,7 @@ void ViscousStep::solve_once(State& s, StepData& d, Real dt) {
   detail::ImplicitStressStats st = detail::implicit_viscous_solve(
       s, d.shear_use, eps2, dt, d.pair_slot, d.diag_slot, M_, *solver_, rhs_v_, d.shear_v, d.vstar, work_b_, work_x_,
       [this, &d](SparseSystem& sys) { stamp_(sys, d.values); });  // the same for both components
+  halo::refresh(s, d.vstar);  // distributed: the ghosts' rows are not solved here, their owners solved them
   ++solves;
   iterations += st.iterations;
   if (!std::isfinite(st.residual))

@@ -1,0 +1,242 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "talus/halo.hpp"
+
+namespace talus {
+
+double global_sum(const Distribution* d, double v) {
+  if (d) d->sum({&v, 1});
+  return v;
+}
+double global_max(const Distribution* d, double v) {
+  if (d) d->max({&v, 1});
+  return v;
+}
+double global_min(const Distribution* d, double v) {
+  if (d) d->min({&v, 1});
+  return v;
+}
+
+namespace halo {
+
+double sum(const State& s, double v) { return global_sum(s.distribution, v); }
+double max(const State& s, double v) { return global_max(s.distribution, v); }
+double min(const State& s, double v) { return global_min(s.distribution, v); }
+
+namespace {
+
+/// Distance from x to the box along each axis (minimum image on periodic axes), as a squared length.
+Real box_distance2(const Domain& domain, const Box& b, const Vec& x) {
+  Real d2 = 0.0;
+  for (int k = 0; k < kDim; ++k) {
+    const Real centre = 0.5 * (b.lower[k] + b.upper[k]), half = 0.5 * (b.upper[k] - b.lower[k]);
+    Real dc = x[k] - centre;
+    if (domain.periodic[k]) {
+      const Real L = domain.upper[k] - domain.lower[k];
+      dc -= L * std::round(dc / L);
+    }
+    const Real out = std::max(Real(0), std::abs(dc) - half);
+    d2 += out * out;
+  }
+  return d2;
+}
+
+/// Bounding box of the owned particles of every process (an empty process gets an inverted box).
+std::vector<Box> owned_boxes(const State& s) {
+  const auto& ps = s.particles;
+  const Real inf = std::numeric_limits<Real>::infinity();
+  std::vector<double> mine(2 * kDim);
+  for (int k = 0; k < kDim; ++k) mine[k] = inf, mine[kDim + k] = -inf;
+  for (std::size_t i = 0; i < ps.owned(); ++i)
+    for (int k = 0; k < kDim; ++k) mine[k] = std::min(mine[k], ps.x[i][k]), mine[kDim + k] = std::max(mine[kDim + k], ps.x[i][k]);
+  std::vector<std::size_t> counts;
+  const std::vector<double> all = s.distribution->all_gather(mine, 2 * kDim, counts);
+  std::vector<Box> boxes(counts.size());
+  for (std::size_t r = 0; r < boxes.size(); ++r)
+    for (int k = 0; k < kDim; ++k) boxes[r].lower[k] = all[r * 2 * kDim + k], boxes[r].upper[k] = all[r * 2 * kDim + kDim + k];
+  return boxes;
+}
+
+/// Send the owned particles with dest[i] != rank to their process; append what arrives.
+std::size_t migrate(State& s, const std::vector<int>& dest) {
+  auto& ps = s.particles;
+  const int me = s.distribution->rank();
+  std::vector<Index> leaving;
+  std::vector<int> to;
+  std::vector<std::uint8_t> keep(ps.size(), 1);
+  for (std::size_t i = 0; i < dest.size(); ++i)
+    if (dest[i] != me) leaving.push_back(static_cast<Index>(i)), to.push_back(dest[i]), keep[i] = 0;
+  std::vector<double> rows;
+  ps.pack(leaving, rows);
+  const std::vector<double> arrived = s.distribution->send(rows, ps.record_width(), to);
+  ps.compact(keep);
+  ps.append_records(arrived);
+  return leaving.size();
+}
+
+}  // namespace
+
+bool redistribute(State& s, Real radius, const std::function<void()>& sort) {
+  if (!distributed(s)) {
+    sort();
+    return true;
+  }
+  auto& ps = s.particles;
+  auto& dec = s.decomposition;
+  Distribution& dist = *s.distribution;
+  const int me = dist.rank(), np = dist.size();
+  ++dec.rebuilds;
+  // loads: 1 + the neighbour count of the last list (the cost of a particle's rows), 1 where there is none yet.
+  // The ghosts are dropped; particles past them were added since the last call (every process added the same ones,
+  // or on the first call every process holds the whole scene): one process keeps each.
+  const bool first = dec.id_watermark < 0;
+  const bool have_pairs = s.pairs.n() == ps.size();
+  std::vector<Real> load;
+  {
+    std::vector<std::uint8_t> keep(ps.size(), 1);
+    const std::size_t first_new = first ? 0 : ps.owned() + ps.ghosts;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (i >= ps.owned() && i < first_new) {
+        keep[i] = 0;  // a ghost
+        continue;
+      }
+      if (i >= first_new) {
+        const auto owner = first ? static_cast<std::int64_t>(i * static_cast<std::size_t>(np) / ps.size())
+                                 : ps.id[i] % np;
+        keep[i] = owner == me;
+      }
+      if (keep[i])
+        load.push_back(1.0 + (have_pairs && i < first_new
+                                  ? static_cast<Real>(s.pairs.offset[i + 1] - s.pairs.offset[i]) : 0.0));
+    }
+    ps.ghosts = 0;
+    ps.compact(keep);
+  }
+  dec.planned = false;
+  // repartition, or migrate to the regions of the last partition
+  double loads[2] = {0.0, 0.0};
+  for (Real l : load) loads[0] += l;
+  loads[1] = loads[0];
+  dist.sum({&loads[0], 1});
+  dist.max({&loads[1], 1});
+  dec.imbalance = loads[0] > 0 ? loads[1] / (loads[0] / np) : 1.0;
+  std::vector<int> dest(ps.owned(), me);
+  const bool repartition = dec.regions.empty() || dec.imbalance > dec.imbalance_threshold;
+  if (repartition) {
+    dest = dist.partition(std::span<const Vec>(ps.x.data(), ps.owned()), load);
+    ++dec.repartitions;
+  } else {
+    for (std::size_t i = 0; i < ps.owned(); ++i) {
+      if (box_distance2(s.domain, dec.regions[static_cast<std::size_t>(me)], ps.x[i]) == 0.0) continue;
+      for (int r = 0; r < np; ++r)
+        if (box_distance2(s.domain, dec.regions[static_cast<std::size_t>(r)], ps.x[i]) == 0.0) {
+          dest[i] = r;
+          break;
+        }
+    }
+  }
+  double moved = static_cast<double>(migrate(s, dest));
+  dist.sum({&moved, 1});
+  dec.migrated += static_cast<std::size_t>(moved);
+  if (repartition) dec.regions = owned_boxes(s);
+  dec.id_watermark = static_cast<std::int64_t>(ps.next_id()) - 1;
+  sort();
+  // the ghost layer: every owned particle within `radius` of another process's bounding box goes there as a ghost
+  const std::vector<Box> boxes = owned_boxes(s);
+  std::vector<std::pair<int, Index>> sends;
+  const Real r2 = radius * radius;
+  for (std::size_t i = 0; i < ps.owned(); ++i)
+    for (int r = 0; r < np; ++r)
+      if (r != me && boxes[static_cast<std::size_t>(r)].lower[0] <= boxes[static_cast<std::size_t>(r)].upper[0] &&
+          box_distance2(s.domain, boxes[static_cast<std::size_t>(r)], ps.x[i]) < r2)
+        sends.emplace_back(r, static_cast<Index>(i));
+  std::stable_sort(sends.begin(), sends.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<int> to(sends.size());
+  dec.ghost_source.resize(sends.size());
+  for (std::size_t k = 0; k < sends.size(); ++k) to[k] = sends[k].first, dec.ghost_source[k] = sends[k].second;
+  const std::size_t incoming = dist.plan(to);
+  std::vector<double> rows;
+  ps.pack(dec.ghost_source, rows);
+  std::vector<double> received(incoming * ps.record_width());
+  dist.exchange(rows, ps.record_width(), received);
+  ps.append_records(received);
+  ps.ghosts = incoming;
+  dec.planned = true;
+  dec.ghost_ratio_sum += ps.owned() ? static_cast<double>(ps.ghosts) / static_cast<double>(ps.owned()) : 0.0;
+  return true;
+}
+
+void refresh(State& s) {
+  if (!distributed(s)) return;
+  auto& ps = s.particles;
+  auto& dec = s.decomposition;
+  if (!dec.planned) throw std::logic_error("halo::refresh: no ghost plan (the particles changed since the last rebuild)");
+  std::vector<double> rows;
+  ps.pack(dec.ghost_source, rows);
+  std::vector<double> received(ps.ghosts * ps.record_width());
+  s.distribution->exchange(rows, ps.record_width(), received);
+  ps.write_records(received, ps.owned());
+  ++dec.refreshes;
+  dec.refresh_bytes += 8.0 * static_cast<double>(received.size());
+  // the state's per-step arrays, where any process has them for its current particles
+  double wanted[2] = {s.velocity_gradient.size() == ps.size() ? 1.0 : 0.0,
+                      s.friction_pressure.size() == ps.size() ? 1.0 : 0.0};
+  s.distribution->max(wanted);
+  if (wanted[0] > 0) refresh(s, s.velocity_gradient);
+  if (wanted[1] > 0) refresh(s, s.friction_pressure);
+}
+
+void refresh_rows(State& s, std::vector<double>& rows, std::size_t width) {
+  if (!distributed(s)) return;
+  auto& dec = s.decomposition;
+  if (!dec.planned) throw std::logic_error("halo::refresh: no ghost plan (the particles changed since the last rebuild)");
+  std::vector<double> out(dec.ghost_source.size() * width);
+  for (std::size_t k = 0; k < dec.ghost_source.size(); ++k)
+    std::copy_n(&rows[dec.ghost_source[k] * width], width, &out[k * width]);
+  const std::size_t first = s.particles.owned();
+  s.distribution->exchange(out, width, std::span<double>(rows).subspan(first * width, s.particles.ghosts * width));
+  dec.refresh_bytes += 8.0 * static_cast<double>(s.particles.ghosts * width);
+}
+
+std::vector<long long> global_rows(State& s) {
+  if (!distributed(s)) return {};
+  const auto& ps = s.particles;
+  const int np = s.distribution->size(), me = s.distribution->rank();
+  std::vector<double> counts(static_cast<std::size_t>(np), 0.0);
+  counts[static_cast<std::size_t>(me)] = static_cast<double>(ps.owned());
+  s.distribution->sum(counts);
+  const auto first = static_cast<long long>(std::accumulate(counts.begin(), counts.begin() + me, 0.0));
+  std::vector<double> g(ps.size(), -1.0);
+  for (std::size_t i = 0; i < ps.owned(); ++i) g[i] = static_cast<double>(first + static_cast<long long>(i));
+  refresh(s, g);
+  return {g.begin(), g.end()};
+}
+
+const State& gathered(State& s) {
+  if (!distributed(s)) return s;
+  auto& dec = s.decomposition;
+  if (dec.gathered && dec.gathered_step == s.step && dec.gathered->particles.size() > 0) return *dec.gathered;
+  const auto& ps = s.particles;
+  std::vector<Index> mine(ps.owned());
+  std::iota(mine.begin(), mine.end(), Index(0));
+  std::vector<double> rows;
+  ps.pack(mine, rows);
+  std::vector<std::size_t> counts;
+  const std::vector<double> all = s.distribution->all_gather(rows, ps.record_width(), counts);
+  auto g = std::make_shared<State>();
+  g->particles = ps;
+  g->particles.compact(std::vector<std::uint8_t>(ps.size(), 0));
+  g->particles.append_records(all);
+  g->domain = s.domain, g->dx = s.dx, g->h = s.h, g->rho0 = s.rho0, g->gravity = s.gravity;
+  g->time = s.time, g->dt = s.dt, g->step = s.step;
+  dec.gathered = g;
+  dec.gathered_step = s.step;
+  return *dec.gathered;
+}
+
+}  // namespace halo
+}  // namespace talus
