@@ -16,6 +16,8 @@ pkgs=(
   libtrilinos-tpetra-dev libtrilinos-belos-dev libtrilinos-ifpack2-dev
   libtrilinos-muelu-dev libtrilinos-xpetra-dev   # MueLu: algebraic multigrid preconditioner of the belos plug-in;
   libtrilinos-thyra-dev libtrilinos-rtop-dev libtrilinos-epetra-dev libtrilinos-epetraext-dev   # headers MueLu's include
+  libtrilinos-zoltan2-dev libtrilinos-zoltan-dev libptscotch-dev   # distributed runs: Zoltan2 partitioner (its headers
+                                                                   # include zoltan_types.h and ptscotch.h)
 )
 for arg in "$@"; do
   case "$arg" in

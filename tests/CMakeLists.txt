@@ -28,3 +28,28 @@ target_compile_definitions(test_regression PRIVATE TALUS_EXECUTABLE="$<TARGET_FI
 add_dependencies(test_regression talus)
 gtest_discover_tests(test_regression PROPERTIES LABELS regression ENVIRONMENT "${TALUS_TEST_ENVIRONMENT}"
   DISCOVERY_TIMEOUT 60)
+
+# Distributed runs (tests/mpi, label integration): each test starts `mpiexec -n N talus run ...` itself and compares with one process.
+# --oversubscribe there: up to 4 processes on a 2-core machine.
+if(TALUS_WITH_TRILINOS)
+  if(NOT MPIEXEC_EXECUTABLE)
+    find_package(MPI COMPONENTS CXX)
+  endif()
+  if(NOT MPIEXEC_EXECUTABLE)
+    message(FATAL_ERROR "tests/mpi: mpiexec not found (Debian package openmpi-bin, scripts/install-deps.sh)")
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_*.cpp")
+  foreach(src ${sources})
+    get_filename_component(stem "${src}" NAME_WE)
+    add_executable(${stem} "${src}")
+    target_link_libraries(${stem} PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_compile_options(${stem} PRIVATE ${TALUS_WARNINGS})
+    target_compile_definitions(${stem} PRIVATE TALUS_EXECUTABLE="$<TARGET_FILE:talus>"
+      TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TALUS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    target_include_directories(${stem} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/integration")
+    add_dependencies(${stem} talus)
+    # (the tests set OMPI_ALLOW_RUN_AS_ROOT themselves: a list in ENVIRONMENT would split the LABELS list here)
+    gtest_discover_tests(${stem} PROPERTIES LABELS integration ENVIRONMENT "${TALUS_TEST_ENVIRONMENT}"
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
+endif()

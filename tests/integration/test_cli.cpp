@@ -80,22 +80,6 @@ TEST(Cli, ParamsPrintsAnnotatedYaml) {
   EXPECT_NE(run("params side_wall_friction").out.find("friction_angle"), std::string::npos);
 }
 
-// Started by mpirun as one of several processes, talus run refuses before it reads or writes anything: each process
-// would run the whole scene into the same folder.
-TEST(Cli, RunAsSeveralMpiProcessesIsRefusedAndWritesNothing) {
-  const fs::path d = temp_dir("mpi");
-  const fs::path scene = write_scene(d, kTiny);
-  for (const char* var : {"OMPI_COMM_WORLD_SIZE=2", "PMI_SIZE=4"}) {
-    Result r = run("run " + scene.string() + " -o " + (d / "out").string(), std::string("env ") + var);
-    EXPECT_EQ(r.status, 2) << r.out;
-    EXPECT_NE(r.out.find("MPI processes"), std::string::npos) << r.out;
-    EXPECT_FALSE(fs::exists(d / "out")) << var;
-  }
-  Result one = run("run " + scene.string() + " -o " + (d / "one").string() + " --quiet", "env OMPI_COMM_WORLD_SIZE=1");
-  EXPECT_EQ(one.status, 0) << one.out;
-  fs::remove_all(d);
-}
-
 TEST(Cli, UnknownCommandAndMissingFile) {
   Result r = run("rnu x.yaml");
   EXPECT_NE(r.status, 0);
