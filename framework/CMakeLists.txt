@@ -7,7 +7,8 @@ add_library(talus_core SHARED
   src/sph.cpp src/output.cpp src/input.cpp src/simulation.cpp src/blocks.cpp src/implicit_stress.cpp
   src/complementarity.cpp src/isph/geometry.cpp src/isph/stress.cpp src/isph/time_step.cpp src/isph/viscous_step.cpp
   src/isph/predictor.cpp src/isph/projection.cpp src/isph/corrector.cpp src/isph/density_correction.cpp
-  src/run_folder.cpp src/interrupt.cpp src/budget.cpp src/estimates.cpp src/distribution.cpp)
+  src/run_folder.cpp src/interrupt.cpp src/budget.cpp src/estimates.cpp src/distribution.cpp
+  src/distributed_run.cpp)
 add_library(talus::core ALIAS talus_core)
 set_target_properties(talus_core PROPERTIES OUTPUT_NAME talus_core EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -28,6 +29,13 @@ double max(const State& s, double v) { return global_max(s.distribution, v); }
 double min(const State& s, double v) { return global_min(s.distribution, v); }
 
 namespace {
+
+/// Adds the wall time of its scope to a counter.
+struct Timer {
+  double& total;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  ~Timer() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+};
 
 /// Distance from x to the box along each axis (minimum image on periodic axes), as a squared length.
 Real box_distance2(const Domain& domain, const Box& b, const Vec& x) {
@@ -87,6 +95,7 @@ bool redistribute(State& s, Real radius, const std::function<void()>& sort) {
   }
   auto& ps = s.particles;
   auto& dec = s.decomposition;
+  const Timer timer{dec.redistribute_seconds};
   Distribution& dist = *s.distribution;
   const int me = dist.rank(), np = dist.size();
   ++dec.rebuilds;
@@ -175,17 +184,20 @@ void refresh(State& s) {
   auto& ps = s.particles;
   auto& dec = s.decomposition;
   if (!dec.planned) throw std::logic_error("halo::refresh: no ghost plan (the particles changed since the last rebuild)");
-  std::vector<double> rows;
-  ps.pack(dec.ghost_source, rows);
-  std::vector<double> received(ps.ghosts * ps.record_width());
-  s.distribution->exchange(rows, ps.record_width(), received);
-  ps.write_records(received, ps.owned());
-  ++dec.refreshes;
-  dec.refresh_bytes += 8.0 * static_cast<double>(received.size());
-  // the state's per-step arrays, where any process has them for its current particles
   double wanted[2] = {s.velocity_gradient.size() == ps.size() ? 1.0 : 0.0,
                       s.friction_pressure.size() == ps.size() ? 1.0 : 0.0};
-  s.distribution->max(wanted);
+  {
+    const Timer timer{dec.refresh_seconds};
+    std::vector<double> rows;
+    ps.pack(dec.ghost_source, rows);
+    std::vector<double> received(ps.ghosts * ps.record_width());
+    s.distribution->exchange(rows, ps.record_width(), received);
+    ps.write_records(received, ps.owned());
+    ++dec.refreshes;
+    dec.refresh_bytes += 8.0 * static_cast<double>(received.size());
+    // the state's per-step arrays, where any process has them for its current particles
+    s.distribution->max(wanted);
+  }
   if (wanted[0] > 0) refresh(s, s.velocity_gradient);
   if (wanted[1] > 0) refresh(s, s.friction_pressure);
 }
@@ -194,6 +206,7 @@ void refresh_rows(State& s, std::vector<double>& rows, std::size_t width) {
   if (!distributed(s)) return;
   auto& dec = s.decomposition;
   if (!dec.planned) throw std::logic_error("halo::refresh: no ghost plan (the particles changed since the last rebuild)");
+  const Timer timer{dec.refresh_seconds};
   std::vector<double> out(dec.ghost_source.size() * width);
   for (std::size_t k = 0; k < dec.ghost_source.size(); ++k)
     std::copy_n(&rows[dec.ghost_source[k] * width], width, &out[k * width]);
@@ -220,20 +233,20 @@ const State& gathered(State& s) {
   if (!distributed(s)) return s;
   auto& dec = s.decomposition;
   if (dec.gathered && dec.gathered_step == s.step && dec.gathered->particles.size() > 0) return *dec.gathered;
+  const Timer timer{dec.gather_seconds};
   const auto& ps = s.particles;
   std::vector<Index> mine(ps.owned());
   std::iota(mine.begin(), mine.end(), Index(0));
   std::vector<double> rows;
-  ps.pack(mine, rows);
+  ps.pack(mine, rows, false);  // the built-in fields (what scenes read), not the plug-ins' extra fields
   std::vector<std::size_t> counts;
-  const std::vector<double> all = s.distribution->all_gather(rows, ps.record_width(), counts);
-  auto g = std::make_shared<State>();
-  g->particles = ps;
-  g->particles.compact(std::vector<std::uint8_t>(ps.size(), 0));
-  g->particles.append_records(all);
+  const std::vector<double> all = s.distribution->all_gather(rows, ps.record_width(false), counts);
+  if (!dec.gathered) dec.gathered = std::make_shared<State>();
+  State* g = dec.gathered.get();  // reused: its arrays keep their capacity from step to step
+  g->particles.compact(std::vector<std::uint8_t>(g->particles.size(), 0));
+  g->particles.append_records(all, false);
   g->domain = s.domain, g->dx = s.dx, g->h = s.h, g->rho0 = s.rho0, g->gravity = s.gravity;
   g->time = s.time, g->dt = s.dt, g->step = s.step;
-  dec.gathered = g;
   dec.gathered_step = s.step;
   return *dec.gathered;
 }

@@ -81,9 +81,10 @@ void apply_keep(std::vector<T>& a, std::span<const std::uint8_t> keep) {
 // Every per-particle array, once: permute and compact visit the same list, so a new field cannot be missed by one.
 template <class F>
 static void for_each_field(ParticleSet& ps, std::map<std::string, ParticleSet::ScalarField>& sc,
-                           std::map<std::string, ParticleSet::VectorField>& vc, F&& f) {
+                           std::map<std::string, ParticleSet::VectorField>& vc, F&& f, bool extra = true) {
   f(ps.x), f(ps.v), f(ps.m), f(ps.rho), f(ps.rho_sum), f(ps.p), f(ps.strain_rate), f(ps.tau), f(ps.eta), f(ps.kind),
       f(ps.free_surface), f(ps.id), f(ps.wall_tag);
+  if (!extra) return;
   for (auto& [name, field] : sc) f(field.data);
   for (auto& [name, field] : vc) f(field.data);
 }
@@ -167,16 +168,17 @@ void take(const double* in, T& v) {
 }
 }  // namespace
 
-std::size_t ParticleSet::record_width() const {
+std::size_t ParticleSet::record_width(bool extra) const {
   std::size_t w = 0;
-  for_each_field(const_cast<ParticleSet&>(*this), const_cast<ParticleSet*>(this)->scalars_,
-                 const_cast<ParticleSet*>(this)->vectors_,
-                 [&](auto& a) { w += components<typename std::remove_reference_t<decltype(a)>::value_type>(); });
+  for_each_field(
+      const_cast<ParticleSet&>(*this), const_cast<ParticleSet*>(this)->scalars_,
+      const_cast<ParticleSet*>(this)->vectors_,
+      [&](auto& a) { w += components<typename std::remove_reference_t<decltype(a)>::value_type>(); }, extra);
   return w;
 }
 
-void ParticleSet::pack(std::span<const Index> which, std::vector<double>& out) const {
-  const std::size_t width = record_width(), base = out.size();
+void ParticleSet::pack(std::span<const Index> which, std::vector<double>& out, bool extra) const {
+  const std::size_t width = record_width(extra), base = out.size();
   out.resize(base + width * which.size());
   std::size_t offset = 0;  // of the field within a record
   auto& self = const_cast<ParticleSet&>(*this);
@@ -184,24 +186,24 @@ void ParticleSet::pack(std::span<const Index> which, std::vector<double>& out) c
     using T = typename std::remove_reference_t<decltype(a)>::value_type;
     for (std::size_t k = 0; k < which.size(); ++k) put<T>(a[which[k]], &out[base + k * width + offset]);
     offset += components<T>();
-  });
+  }, extra);
 }
 
-void ParticleSet::write_records(std::span<const double> records, std::size_t first) {
-  const std::size_t width = record_width(), count = width ? records.size() / width : 0;
+void ParticleSet::write_records(std::span<const double> records, std::size_t first, bool extra) {
+  const std::size_t width = record_width(extra), count = width ? records.size() / width : 0;
   if (first + count > size()) throw std::invalid_argument("ParticleSet::write_records: past the last particle");
   std::size_t offset = 0;
   for_each_field(*this, scalars_, vectors_, [&](auto& a) {
     using T = typename std::remove_reference_t<decltype(a)>::value_type;
     for (std::size_t k = 0; k < count; ++k) take<T>(&records[k * width + offset], a[first + k]);
     offset += components<T>();
-  });
+  }, extra);
 }
 
-void ParticleSet::append_records(std::span<const double> records) {
-  const std::size_t width = record_width(), count = width ? records.size() / width : 0, first = size();
+void ParticleSet::append_records(std::span<const double> records, bool extra) {
+  const std::size_t width = record_width(extra), count = width ? records.size() / width : 0, first = size();
   for_each_field(*this, scalars_, vectors_, [&](auto& a) { a.resize(first + count); });
-  write_records(records, first);
+  write_records(records, first, extra);
 }
 
 }  // namespace talus

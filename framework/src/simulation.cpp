@@ -28,6 +28,7 @@
 #include "format.hpp"
 #include "interrupt.hpp"
 #include "estimates.hpp"
+#include "distributed_run.hpp"
 #include "run_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -157,7 +158,7 @@ struct Simulation::Impl {
     body_force = make<BodyForce>("body_force");
     scheme = make<Scheme>("scheme");
     remove_escaped = blocks.at("sph").string("escape") == "remove_detached";
-    if (distributed()) check_distributable();
+    if (distributed()) detail::check_distributable(input, registry, *solver, *scheme, options.resume, s);
     context = std::make_unique<SchemeContext>(SchemeContext{
         s, *scene, *kernel, *rheology, *boundary, *free_surface, *solver, *shifting, *body_force, times, 0.0,
         [this](const std::string& name) -> const Params& { return blocks.at(name); },
@@ -168,35 +169,6 @@ struct Simulation::Impl {
       fs::path path = estimates_file;
       if (path.is_relative()) path = fs::absolute(fs::path(input.file()).parent_path() / path);
       read_estimates(path.lexically_normal().string());
-    }
-  }
-
-  /// What a run over several processes needs of its modules and options (InputError naming the alternatives).
-  void check_distributable() const {
-    const std::string where = " in a distributed run (" + std::to_string(s.distribution->size()) + " processes)";
-    if (!solver->solves_distributed_systems()) {
-      std::string names;
-      for (const RegistryEntry* e : registry.entries(PressureSolver::family))
-        if (auto probe = second_solver_of(e->name); probe && probe->solves_distributed_systems())
-          names += (names.empty() ? "" : ", ") + e->name;
-      throw InputError(input.file() + ": pressure_solver.type = " + solver->name() + " solves on one process only" +
-                       where + "; use " + (names.empty() ? "a distributed solver" : names) +
-                       " (e.g. --set pressure_solver.type=belos --set pressure_solver.preconditioner=MueLu)");
-    }
-    if (scheme->name() != "isph")
-      throw InputError(input.file() + ": scheme.type = " + scheme->name() + " is not available" + where +
-                       "; use isph, or one process");
-    if (options.resume) throw InputError("talus run --resume: resuming is not available" + where);
-  }
-  /// A pressure solver of that name with its defaults (nullptr if it cannot be made so).
-  std::unique_ptr<PressureSolver> second_solver_of(const std::string& type) const {
-    try {
-      ParamDecl d;
-      registry.find(PressureSolver::family, type).declare(d);
-      Params vp = SceneInput::parse("{}", "defaults").validate("pressure_solver", d, true);
-      return registry.create<PressureSolver>(type, vp);
-    } catch (const std::exception&) {
-      return nullptr;
     }
   }
 
@@ -351,7 +323,7 @@ struct Simulation::Impl {
                       {"gate", static_cast<std::size_t>(counts[2])},
                       {"total", total},
                       {"initial_material", initial_material}};
-    if (distributed()) j["distribution"] = distribution_json();
+    if (distributed()) j["distribution"] = detail::distribution_json(s);
     j["mass"] = {{"initial", initial_mass}, {"final", mass}};
     j["escaped"] = {{"particles", escaped_particles}, {"mass", escaped_mass},
                     {"mass_fraction", initial_mass > 0 ? escaped_mass / initial_mass : 0.0}, {"first", escaped_log}};
@@ -383,31 +355,6 @@ struct Simulation::Impl {
     j["results"] = r;
     if (estimates) j["error_estimate"] = estimates->lookup(modules_json);
     return j;
-  }
-
-  /// summary.json "distribution": per process owned and ghost particles, load imbalance, repartitions, traffic.
-  json distribution_json() const {
-    const auto& ps = s.particles;
-    const auto& dec = s.decomposition;
-    const double rebuilds = static_cast<double>(std::max<std::size_t>(dec.rebuilds, 1));
-    std::vector<double> mine{double(ps.owned()), double(ps.ghosts), dec.ghost_ratio_sum / rebuilds,
-                             dec.refresh_bytes, double(dec.refreshes)};
-    for (const auto& [k, v] : s.distribution->counters()) mine.push_back(v);
-    std::vector<std::size_t> counts;
-    const std::vector<double> all = s.distribution->all_gather(mine, mine.size(), counts);
-    json ranks = json::array();
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-      const double* v = &all[r * mine.size()];
-      json e = {{"owned", v[0]}, {"ghosts", v[1]}, {"mean_ghosts_per_owned", v[2]},
-                {"ghost_refresh_bytes_received", v[3]}, {"ghost_refreshes", v[4]}};
-      std::size_t k = 5;
-      for (const auto& [name, value] : s.distribution->counters()) e[name] = v[k++];
-      ranks.push_back(e);
-    }
-    return {{"module", s.distribution->name()}, {"processes", s.distribution->size()},
-            {"imbalance", dec.imbalance}, {"imbalance_threshold", dec.imbalance_threshold},
-            {"repartitions", dec.repartitions}, {"migrated_particles", dec.migrated},
-            {"rebuilds", dec.rebuilds}, {"ranks", ranks}};
   }
 
   /// output.error_estimates, resolved against the scene file the run began with (a resumed run: from its checkpoint).
@@ -551,20 +498,6 @@ struct Simulation::Impl {
     const State& all = halo::gathered(s);
     if (root()) scene->results(all, results, dir);
   }
-  /// A frame: one .vtu, or per process a piece of its owned particles and rank 0's .pvtu.
-  void write_vtk(VtkSeries& vtk) {
-    if (!distributed()) {
-      vtk.write(s);
-      return;
-    }
-    State piece;
-    piece.particles = s.particles;
-    std::vector<std::uint8_t> keep(s.particles.size(), 1);
-    std::fill(keep.begin() + static_cast<std::ptrdiff_t>(s.particles.owned()), keep.end(), 0);
-    piece.particles.compact(keep);
-    piece.time = s.time, piece.step = s.step;
-    vtk.write(piece, s.distribution->rank(), s.distribution->size());
-  }
   /// SIGINT/SIGTERM received (by any process: all stop after the same step).
   int interrupted() const {
     const int sig = detail::InterruptGuard::received();
@@ -608,7 +541,7 @@ struct Simulation::Impl {
     OutputState o;  // the step of the last frame and diagnostics row, the next output times
     auto write_frame = [&] {
       if (o.any_frame && o.frame_step == s.step) return;  // never the same state twice
-      if (vtk) mark_flowing(), write_vtk(*vtk);
+      if (vtk) mark_flowing(), detail::write_frame(*vtk, s);
       if (csv_frames) write_csv_frame(dir);
       o.frame_step = s.step, o.any_frame = true;
       if (folder) folder->update_manifest();
@@ -620,6 +553,9 @@ struct Simulation::Impl {
       o.row_step = s.step, o.any_row = true;
     };
     const Real ck_dt = out.real("checkpoint_interval"), ck_wall = out.real("checkpoint_wall_interval");
+    if (distributed() && (ck_dt > 0 || ck_wall > 0))
+      warnings.push_back("a distributed run writes no checkpoints (output.checkpoint_interval and "
+                         "checkpoint_wall_interval are ignored): it cannot be resumed");
     Real next_checkpoint = ck_dt;
     auto last_checkpoint_wall = Clock::now();
     auto checkpoint = [&](const std::string& stop) {

@@ -1,9 +1,6 @@
-/// Registration of the distribution modules: serial (one process) and, built with Trilinos, tpetra.
+/// Registration of the serial distribution module (one process); tpetra is plugins/distribution_tpetra.
 #include "talus/distribution.hpp"
 #include "talus/plugin.hpp"
-#ifdef TALUS_DISTRIBUTION_TPETRA
-#include "tpetra_distribution.hpp"
-#endif
 
 namespace {
 class Serial final : public talus::Distribution {
@@ -37,9 +34,4 @@ class Serial final : public talus::Distribution {
 
 TALUS_PLUGIN("distribution", "1.0.0") {
   registry.add<talus::Distribution, Serial>("serial", "one process: every particle is this process's");
-#ifdef TALUS_DISTRIBUTION_TPETRA
-  registry.add<talus::Distribution, talus::distribution::TpetraDistribution>(
-      "tpetra", "MPI processes through Trilinos (Teuchos::Comm, Tpetra::Distributor, Zoltan2 partitioner)");
-  registry.add_environment("tpetra_distribution", &talus::distribution::tpetra_environment);
-#endif
 }

@@ -154,6 +154,7 @@ struct BelosSolver::Impl {
   bool has_preconditioner() const { return preconditioner || multigrid; }
   void build(const SparseSystem& A);
   void build_distributed(const SparseSystem& A);
+  bool values_changed(const SparseSystem& A) const;
   void finish_build(const RCP<const Map>& col_map, const SparseSystem& A, std::size_t rows, std::size_t local_nnz,
                     const std::vector<LO>& entries, const std::vector<std::size_t>& row_ptr);
   void write_values(const SparseSystem& A);
@@ -250,8 +251,13 @@ BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>())
     // "max levels": 1, i.e. KLU2 on the whole matrix, CG stalls at a relative residual of 0.25 on 2 processes;
     // also for a matrix built by insertGlobalValues + fillComplete), so there the coarsest level is smoothed
     // instead unless the scene names a coarse solver.
-    if (m.comm->getSize() > 1 && !m.muelu_params->isParameter("coarse: type"))
+    // A smoothed coarsest level must be small to act as a solve: with MueLu's default "coarse: max size" 2000, CG
+    // needs 38 iterations per pressure solve on the flagship collapse over 2 processes (6 on one); with 100, 7.2
+    // (30: the same; 300: 13.4), docs/distributed.md.
+    if (m.comm->getSize() > 1 && !m.muelu_params->isParameter("coarse: type")) {
       m.muelu_params->set("coarse: type", std::string("RELAXATION"));
+      if (!m.muelu_params->isParameter("coarse: max size")) m.muelu_params->set("coarse: max size", 100);
+    }
     // MueLu checks its list (unknown keys, wrong types, with a did-you-mean) when it builds a hierarchy: build one on
     // a small 1D Laplacian now, so that a wrong table is an InputError of the scene and not a failed first solve.
     const LO probe_n = 16;
@@ -512,6 +518,19 @@ void BelosSolver::Impl::write_values(const SparseSystem& A) {
   Kokkos::deep_copy(values, h_values);
 }
 
+/// New values for the current pattern; a distributed system asks every process (the preconditioner's update is
+/// collective, and a process whose rows did not change would otherwise skip it alone).
+bool BelosSolver::Impl::values_changed(const SparseSystem& A) const {
+  bool changed = A.values_id == 0 || A.values_id != values_id;
+  if (A.distributed()) {
+    const int local = changed ? 1 : 0;
+    int any = 0;
+    Teuchos::reduceAll(*comm, Teuchos::REDUCE_MAX, 1, &local, &any);
+    changed = any != 0;
+  }
+  return changed;
+}
+
 SolveStats BelosSolver::solve(const SparseSystem& A, std::span<const Real> b, std::span<Real> x) {
   Impl& m = *impl_;
   if (b.size() != A.n || x.size() != A.n || A.row_ptr.size() != A.n + 1)
@@ -549,7 +568,7 @@ SolveStats BelosSolver::solve(const SparseSystem& A, std::span<const Real> b, st
       m.n = A.n;
       m.nnz = A.val.size();
       if (m.preconditioner) m.preconditioner->compute();
-    } else if (A.values_id == 0 || A.values_id != m.values_id) {
+    } else if (m.values_changed(A)) {
       m.write_values(A);
       if (m.preconditioner) m.preconditioner->compute();
       if (m.multigrid) muelu::reuse(m.matrix, *m.multigrid);  // what it keeps: the muelu table's "reuse: type"

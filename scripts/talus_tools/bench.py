@@ -2,6 +2,7 @@
 
     scripts/talus-tools bench collapse      # the flagship (He & Liang Table 1, a = 1.999, μ(I)) to rest at 64 across
     scripts/talus-tools bench dam-break     # steps per second of the dam break at ~2k, 8k and 32k particles
+    scripts/talus-tools bench distributed   # strong scaling: a 131k-particle collapse on MPI processes x threads
 
 `bench collapse`: wall time of the whole process (set-up, run to rest, output without VTK), median of several runs,
 for each setting given (--variants: ';'-separated, each a ','-separated list of --set overrides, "default" = none)
@@ -35,6 +36,7 @@ HELP = "wall-time benchmarks: `bench collapse` (the flagship to rest), `bench da
 COLLAPSE_SCENE = common.EXAMPLES / "collapse" / "column_collapse.yaml"
 DAM_BREAK_SCENE = common.EXAMPLES / "verification" / "dam_break.yaml"
 COLLAPSE_DEFAULTS = {"runs": 3, "threads": "2,1", "resolution": 64, "variants": "default", "talus": []}
+DISTRIBUTED_DEFAULTS = {"runs": 3, "steps": 100, "resolution": 256, "layouts": "1x1,2x1,1x2", "talus": []}
 DAM_BREAK_DEFAULTS = {"runs": 3, "steps": 60, "threads": 2, "resolutions": "32,64,128",
                       "solvers": "eigen,eigen:blocks=2,belos", "talus": []}
 
@@ -54,14 +56,18 @@ def executables(specs, error):
     return out
 
 
-def run_summary(exe, scene, sets, threads):
-    """Run `exe run scene --set ...` quietly in a temporary folder; (summary.json, process wall time [s])."""
+def run_summary(exe, scene, sets, threads, processes=1):
+    """Run `exe run scene --set ...` quietly in a temporary folder, on `processes` MPI processes (mpiexec) when more
+    than one; (summary.json, process wall time [s])."""
     with tempfile.TemporaryDirectory() as tmp:
         out = pathlib.Path(tmp) / "run"
         cmd = [exe, "run", str(scene), "--quiet", "--output", str(out)]
+        if processes > 1:
+            cmd = ["mpiexec", "-n", str(processes), "--oversubscribe", "-x", f"OMP_NUM_THREADS={threads}"] + cmd
         for k, v in sets:
             cmd += ["--set", f"{k}={v}"]
-        env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+        env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMPI_ALLOW_RUN_AS_ROOT="1",
+                   OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         t0 = time.monotonic()
         subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
         wall = time.monotonic() - t0
@@ -243,7 +249,87 @@ def dam_break_main(args, ap):
     write_page(args, DAM_BREAK_DEFAULTS, "dam-break", "Benchmark: the dam break, steps per second", lines)
 
 
+# ---------------------------------------------------------------------------------------------------------------------
+# bench distributed
+# ---------------------------------------------------------------------------------------------------------------------
+
+def distributed_arguments(ap):
+    d = DISTRIBUTED_DEFAULTS
+    ap.add_argument("--runs", type=int, default=d["runs"])
+    ap.add_argument("--steps", type=int, default=d["steps"], help="time steps per run (time.max_steps)")
+    ap.add_argument("--resolution", type=int, default=d["resolution"],
+                    help="particles across the column (256: 131,072 material particles at a = 1.999)")
+    ap.add_argument("--layouts", default=d["layouts"], help="comma-separated PROCESSESxTHREADS")
+    ap.add_argument("--talus", action="append", default=[], metavar="LABEL=PATH",
+                    help="an executable to benchmark (repeatable; default: build/bin/talus)")
+    ap.add_argument("--output", default=None, help="a page of its own (default: the block in docs/performance.md at "
+                                                   "the defaults, results/pages/ else)")
+
+
+def distributed_main(args, ap):
+    exes = executables(args.talus, ap.error)
+    layouts = []
+    for text in args.layouts.split(","):
+        p, sep, t = text.strip().partition("x")
+        if not sep or not p.isdigit() or not t.isdigit():
+            ap.error(f"--layouts {text}: expected PROCESSESxTHREADS, e.g. 2x1")
+        layouts.append((int(p), int(t)))
+    sets = [("scene.resolution", args.resolution), ("time.max_steps", args.steps), ("output.vtk", "false"),
+            ("output.interval", 0), ("pressure_solver.type", "belos"), ("pressure_solver.preconditioner", "MueLu")]
+    runs = {(lab, lay): [] for lab, _ in exes for lay in layouts}
+    for _ in range(args.runs):
+        for lab, exe in exes:
+            for lay in layouts:
+                s, wall = run_summary(exe, COLLAPSE_SCENE, sets, lay[1], lay[0])
+                runs[(lab, lay)].append((wall, s))
+                print(f"{lab + ': ' if lab else ''}{lay[0]} process(es) x {lay[1]} thread(s): {wall:.1f} s, "
+                      f"{s['steps']} steps", flush=True)
+    rows = []
+    for (lab, lay), rs in runs.items():
+        rs = sorted(rs, key=lambda r: r[0])
+        wall, s = rs[len(rs) // 2]
+        dist = s.get("distribution", {})
+        ranks = dist.get("ranks", [])
+        steps = max(s["steps"], 1)
+        rows.append(dict(exe=lab, p=lay[0], t=lay[1], wall=wall, wmin=rs[0][0], wmax=rs[-1][0], steps=s["steps"],
+                         total=s["particles"]["total"], ppe=s["pressure_solver"]["mean_iterations"],
+                         visc=s.get("implicit_stress", {}).get("mean_iterations", 0.0),
+                         ghosts=statistics.mean(r["mean_ghosts_per_owned"] for r in ranks) if ranks else 0.0,
+                         kb=statistics.mean(r["ghost_refresh_bytes_received"] for r in ranks) / steps / 1e3
+                         if ranks else 0.0,
+                         refreshes=statistics.mean(r["ghost_refreshes"] for r in ranks) / steps if ranks else 0.0,
+                         halo=max(r["wall_time"]["ghost_refresh"] for r in ranks) if ranks else 0.0,
+                         gather=max(r["wall_time"]["gathered_view"] for r in ranks) if ranks else 0.0,
+                         stages={k: v for k, v in s["wall_time"]["stages"].items()}))
+    base = {r["exe"]: r["wall"] for r in rows if r["p"] == 1 and r["t"] == 1}
+    cmd = common.command_line()
+    lead = ["executable"] if args.talus else []
+    lines = [*common.stamp_lines(cmd),
+             f"Build: Release. Scene: examples/collapse/column_collapse.yaml at {args.resolution} across "
+             f"(`pressure_solver: belos` + MueLu), {args.steps} steps from the gate's removal; wall time of the whole "
+             f"`talus run` (set-up included), median of {args.runs} runs (min–max). Processes through `mpiexec -n P "
+             "--oversubscribe`, OpenMP threads inside each.",
+             "",
+             "| " + " | ".join(lead + ["processes × threads", "particles", "wall [s] (min–max)", "speed-up vs 1 × 1",
+                                      "PPE it.", "viscous it. (2 comp.)", "ghosts per owned", "ghost kB per step "
+                                      "and process", "refreshes per step", "ghost refresh [s]", "gathered view [s]"])
+             + " |", "|" + "---|" * (len(lead) + 11)]
+    for r in rows:
+        b = base.get(r["exe"])
+        cells = ([r["exe"]] if args.talus else []) + [
+            f"{r['p']} × {r['t']}", str(r["total"]), f"{r['wall']:.1f} ({r['wmin']:.1f}–{r['wmax']:.1f})",
+            f"{b / r['wall']:.2f}" if b else "–", f"{r['ppe']:.2f}", f"{r['visc']:.2f}", f"{r['ghosts']:.4f}",
+            f"{r['kb']:.0f}", f"{r['refreshes']:.1f}", f"{r['halo']:.2f}", f"{r['gather']:.2f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "Per-stage wall time (s, the median run; rank 0's on several processes):", ""]
+    lines += stage_table(rows, lead + ["processes × threads"],
+                         lambda r: ([r["exe"]] if args.talus else []) + [f"{r['p']} × {r['t']}"], 1)
+    write_page(args, DISTRIBUTED_DEFAULTS, "distributed", "Benchmark: strong scaling over MPI processes", lines)
+
+
 SUBCOMMANDS = {
+    "distributed": ("strong scaling of a 131k-particle collapse over MPI processes and threads",
+                    distributed_arguments, distributed_main),
     "collapse": ("the flagship collapse to rest: wall time, median of several runs", collapse_arguments,
                  collapse_main),
     "dam-break": ("the dam break: steps per second for each pressure solver", dam_break_arguments, dam_break_main),

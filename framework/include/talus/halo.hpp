@@ -42,7 +42,8 @@ double min(const State& s, double v);
 std::vector<long long> global_rows(State& s);
 
 /// Every process's owned particles, on every process, in rank order (the view of modules that are not distributed,
-/// e.g. a scene's diagnostics); made at most once per step. On one process: the state itself.
+/// e.g. a scene's diagnostics), with the built-in fields (positions ... wall tags; no plug-in fields, no pairs); made
+/// at most once per step (collective). On one process: the state itself.
 const State& gathered(State& s);
 
 

@@ -63,12 +63,13 @@ struct ParticleSet {
   std::size_t count(Kind k) const;  ///< owned particles of kind k
   /// Particle records for moving particles between processes: every field (extra fields included, in name order) of
   /// particle i as record_width() doubles. Processes of one run have the same fields, so their records match.
-  std::size_t record_width() const;
-  void pack(std::span<const Index> which, std::vector<double>& out) const;  ///< appends the records of `which`
+  /// `extra` false: the built-in fields only (x ... wall_tag), the same for every set.
+  std::size_t record_width(bool extra = true) const;
+  void pack(std::span<const Index> which, std::vector<double>& out, bool extra = true) const;  ///< appends records
   /// Append particles from records (ids as recorded; the id counter is not advanced).
-  void append_records(std::span<const double> records);
+  void append_records(std::span<const double> records, bool extra = true);
   /// Overwrite particles first, first + 1, ... with records (a ghost refresh).
-  void write_records(std::span<const double> records, std::size_t first);
+  void write_records(std::span<const double> records, std::size_t first, bool extra = true);
   std::int64_t next_id() const { return next_id_; }
   /// Every field, the extra fields with their names and output flags, and the next id (checkpoints).
   void save(CheckpointWriter& w) const;

@@ -21,6 +21,7 @@ struct Decomposition {
   std::size_t refreshes = 0;             ///< ghost refreshes
   double refresh_bytes = 0.0;            ///< bytes received by this process in ghost refreshes, in total
   double ghost_ratio_sum = 0.0;          ///< sum over rebuilds of ghosts / owned (for the mean)
+  double refresh_seconds = 0.0, gather_seconds = 0.0, redistribute_seconds = 0.0;  ///< wall time in each
   std::int64_t id_watermark = -1;        ///< particles with an id above it were added since the last distribution
   std::size_t gathered_step = static_cast<std::size_t>(-1);  ///< the step `gathered` was made at
   std::shared_ptr<struct State> gathered;  ///< every process's owned particles (the scenes' view), on every process
