@@ -36,8 +36,9 @@ fs::path temp_dir(const std::string& name) {
 
 /// talus run SCENE ARGS on `processes` processes (1: without mpiexec) into `out`; the summary.
 json run(int processes, const std::string& scene, const std::string& args, const fs::path& out) {
-  const std::string talus = "env OMP_NUM_THREADS=1 " + std::string(TALUS_EXECUTABLE) + " run " + TALUS_SOURCE_DIR + "/" + scene + " " + args +
-                            kSolver + " --quiet -o " + out.string();
+  // the test's own settings after kSolver: a later --set of the same key wins
+  const std::string talus = "env OMP_NUM_THREADS=1 " + std::string(TALUS_EXECUTABLE) + " run " + TALUS_SOURCE_DIR +
+                            "/" + scene + kSolver + " " + args + " --quiet -o " + out.string();
   const std::string cmd = processes == 1 ? talus
                                          : kMpiexec + " -n " + std::to_string(processes) +
                                                " --oversubscribe " + talus;
@@ -106,9 +107,11 @@ TEST(Distributed, HydrostaticPressureIsTheOneProcessPressure) {
   fs::remove_all(d);
 }
 
-// The dam break (Martin & Moyce's column, 40 across) to T = t sqrt(2 g / a) = 3 on 2 processes: the front within 0.5%
-// of the one-process run's (the bound), the mass to round-off; particles cross between the processes'
-// regions (migrated_particles > 0) and every frame holds each particle exactly once, in the pieces and gathered.
+// The dam break (Martin & Moyce's column, 40 across) to T = t sqrt(2 g / a) = 3 on 2 and 4 processes: the front within
+// 0.5% of the one-process run's (the bound; measured -0.27% and +0.44%: the free surface's flags and the
+// shifting amplify round-off, the solver tolerance 1e-8 or 1e-10 changes nothing), the mass to round-off; particles
+// cross between the processes' regions (migrated_particles > 0) and every frame holds each particle exactly once, in
+// the pieces and gathered (2 processes).
 TEST(Distributed, DamBreakFrontAndEveryParticleOnce) {
   const fs::path d = temp_dir("dam_break");
   const std::string args = "--set scene.end_time_normalised=3.0 --set output.csv_frames=true --set output.interval=0.05";
@@ -118,6 +121,11 @@ TEST(Distributed, DamBreakFrontAndEveryParticleOnce) {
   const double z2 = last_column(d / "two" / "diagnostics.csv", "front_normalised");
   EXPECT_NEAR(last_column(d / "two" / "diagnostics.csv", "time_normalised"), 3.0, 0.01);
   EXPECT_LT(std::abs(z2 - z1) / z1, 0.005) << "front at T = 3: one process " << z1 << ", two " << z2;
+  const json four = run(4, "examples/verification/dam_break.yaml", "--set scene.end_time_normalised=3.0", d / "four");
+  const double z4 = last_column(d / "four" / "diagnostics.csv", "front_normalised");
+  EXPECT_LT(std::abs(z4 - z1) / z1, 0.005) << "front at T = 3: one process " << z1 << ", four " << z4;
+  EXPECT_NEAR(four["mass"]["final"].get<double>(), four["mass"]["initial"].get<double>(),
+              1e-12 * four["mass"]["initial"].get<double>());
   EXPECT_NEAR(two["mass"]["final"].get<double>(), two["mass"]["initial"].get<double>(),
               1e-12 * two["mass"]["initial"].get<double>());
   EXPECT_GT(two["distribution"]["migrated_particles"].get<double>(), 0.0);
@@ -163,5 +171,27 @@ TEST(Distributed, RefusesWhatItCannotDistribute) {
   EXPECT_NE(eigen.out.find("solves on one process only"), std::string::npos) << eigen.out;
   EXPECT_NE(eigen.out.find("belos"), std::string::npos) << eigen.out;
   EXPECT_FALSE(fs::exists(d / "eigen" / "summary.json"));
+  fs::remove_all(d);
+}
+
+// The flagship collapse (a = 1.999, mu(I), 64 across, to rest) on 2 processes against one: the runout within twice
+// the run-to-run scatter of single runs at this resolution (the standard deviation 0.046 d_i of the convergence
+// study's three realisations, docs/convergence.md: standard error 0.027 x sqrt 3), the final height within 2%, the
+// mass to round-off. Measured: 2.2746 (one process), 2.2255 (two, -2.2%), 2.2893 (four, +0.6%); final height
+// 1.1796, 1.1794, 1.1793.
+TEST(Distributed, FlagshipRunoutWithinTheRunToRunScatter) {
+  const fs::path d = temp_dir("flagship");
+  const std::string args =
+      "--set pressure_solver.preconditioner=MueLu --set pressure_solver.tolerance=1e-8 --set output.vtk=false";
+  const json one = run(1, "examples/collapse/column_collapse.yaml", args, d / "one");
+  const json two = run(2, "examples/collapse/column_collapse.yaml", args, d / "two");
+  ASSERT_EQ(one["status"], "finished") << one["reason"];
+  ASSERT_EQ(two["status"], "finished") << two["reason"];
+  const double r1 = one["results"]["runout_normalised"], r2 = two["results"]["runout_normalised"];
+  EXPECT_LT(std::abs(r2 - r1), 2 * 0.046) << "runout one process " << r1 << ", two " << r2;
+  const double h1 = one["results"]["final_height_normalised"], h2 = two["results"]["final_height_normalised"];
+  EXPECT_LT(std::abs(h2 - h1) / h1, 0.02) << "final height one process " << h1 << ", two " << h2;
+  EXPECT_NEAR(two["mass"]["final"].get<double>(), two["mass"]["initial"].get<double>(),
+              1e-12 * two["mass"]["initial"].get<double>());
   fs::remove_all(d);
 }
