@@ -155,6 +155,7 @@ struct BelosSolver::Impl {
   void build(const SparseSystem& A);
   void build_distributed(const SparseSystem& A);
   bool values_changed(const SparseSystem& A) const;
+  void make_problem();
   void finish_build(const RCP<const Map>& col_map, const SparseSystem& A, std::size_t rows, std::size_t local_nnz,
                     const std::vector<LO>& entries, const std::vector<std::size_t>& row_ptr);
   void write_values(const SparseSystem& A);
@@ -387,13 +388,18 @@ void BelosSolver::Impl::build(const SparseSystem& A) {
   Kokkos::deep_copy(values, h_values);
   matrix = rcp(new CrsMatrix(row_map, col_map, row_ptr, entries, values));
   matrix->expertStaticFillComplete(row_map, row_map);
+  make_problem();
+}
 
+// The linear problem of the new matrix and its preconditioner (MueLu: symbolic and numeric set-up in one; Ifpack2:
+// initialize, compute() follows).
+void BelosSolver::Impl::make_problem() {
   problem = rcp(new Problem(matrix, X, B));
   preconditioner = Teuchos::null;
   multigrid = Teuchos::null;
   RCP<OP> prec;
   if (use_muelu) {
-    multigrid = muelu::create(matrix, *muelu_params);  // symbolic and numeric set-up in one
+    multigrid = muelu::create(matrix, *muelu_params);
     prec = multigrid;
   } else if (!preconditioner_name.empty()) {
     preconditioner = Ifpack2::Factory::create<RowMatrix>(preconditioner_name, matrix);
@@ -477,26 +483,7 @@ void BelosSolver::Impl::finish_build(const RCP<const Map>& col_map, const Sparse
   Kokkos::deep_copy(values, h_values);
   matrix = rcp(new CrsMatrix(row_map, col_map, row_ptr, entries, values));
   matrix->expertStaticFillComplete(row_map, row_map);
-  problem = rcp(new Problem(matrix, X, B));
-  preconditioner = Teuchos::null;
-  multigrid = Teuchos::null;
-  RCP<OP> prec;
-  if (use_muelu) {
-    multigrid = muelu::create(matrix, *muelu_params);
-    prec = multigrid;
-  } else if (!preconditioner_name.empty()) {
-    preconditioner = Ifpack2::Factory::create<RowMatrix>(preconditioner_name, matrix);
-    preconditioner->setParameters(*ifpack2_params);
-    preconditioner->initialize();
-    prec = preconditioner;
-  }
-  if (prec) {
-    if (takes_left_preconditioner(*solver))
-      problem->setLeftPrec(prec);
-    else
-      problem->setRightPrec(prec);
-  }
-  solver->setProblem(problem);
+  make_problem();
 }
 
 template <class HostValues>

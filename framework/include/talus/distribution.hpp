@@ -16,6 +16,7 @@
 
 #include "talus/config.hpp"
 #include "talus/module.hpp"
+#include "talus/params.hpp"
 
 namespace talus {
 
@@ -54,9 +55,12 @@ class Distribution : public Module {
   virtual std::vector<std::pair<std::string, double>> counters() const { return {}; }
 };
 
-/// One process: reductions are the identity, nothing moves.
+/// One process: reductions are the identity, nothing moves. Registered as the module `serial`.
 class SerialDistribution final : public Distribution {
  public:
+  SerialDistribution() = default;
+  explicit SerialDistribution(const Params&) {}
+  static void declare(ParamDecl&) {}
   int rank() const override { return 0; }
   int size() const override { return 1; }
   void sum(std::span<double>) const override {}
