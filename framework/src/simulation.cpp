@@ -553,7 +553,8 @@ struct Simulation::Impl {
       o.row_step = s.step, o.any_row = true;
     };
     const Real ck_dt = out.real("checkpoint_interval"), ck_wall = out.real("checkpoint_wall_interval");
-    if (distributed() && (ck_dt > 0 || ck_wall > 0))
+    if (distributed() && ((out.given("checkpoint_interval") && ck_dt > 0) ||
+                          (out.given("checkpoint_wall_interval") && ck_wall > 0)))
       warnings.push_back("a distributed run writes no checkpoints (output.checkpoint_interval and "
                          "checkpoint_wall_interval are ignored): it cannot be resumed");
     Real next_checkpoint = ck_dt;
