@@ -29,7 +29,7 @@ add_dependencies(test_regression talus)
 gtest_discover_tests(test_regression PROPERTIES LABELS regression ENVIRONMENT "${TALUS_TEST_ENVIRONMENT}"
   DISCOVERY_TIMEOUT 60)
 
-# Distributed runs (tests/mpi, label integration): each test starts `mpiexec -n N talus run ...` itself and compares with one process.
+# Distributed runs (tests/mpi, labels integration and mpi): each test starts `mpiexec -n N talus run ...` itself and compares with one process.
 # --oversubscribe there: up to 4 processes on a 2-core machine.
 if(TALUS_WITH_TRILINOS)
   if(NOT MPIEXEC_EXECUTABLE)
@@ -48,8 +48,9 @@ if(TALUS_WITH_TRILINOS)
       TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TALUS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
     target_include_directories(${stem} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/integration")
     add_dependencies(${stem} talus)
-    # (the tests set OMPI_ALLOW_RUN_AS_ROOT themselves: a list in ENVIRONMENT would split the LABELS list here)
-    gtest_discover_tests(${stem} PROPERTIES LABELS integration ENVIRONMENT "${TALUS_TEST_ENVIRONMENT}"
-      DISCOVERY_TIMEOUT 60)
+    # tests found in the source at configure time (gtest_add_tests), so that they can take a list of labels; the tests
+    # set OMPI_ALLOW_RUN_AS_ROOT themselves
+    gtest_add_tests(TARGET ${stem} SOURCES "${src}" TEST_LIST mpi_tests)
+    set_tests_properties(${mpi_tests} PROPERTIES LABELS "integration;mpi" ENVIRONMENT "${TALUS_TEST_ENVIRONMENT}")
   endforeach()
 endif()
