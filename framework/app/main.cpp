@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <cstdlib>
 #include <iostream>
@@ -376,28 +377,20 @@ int cmd_params_all(bool markdown) {
   return errors.empty() ? 0 : 1;
 }
 
-/// The number of processes of the MPI job this process was started in (1 without a launcher): Open MPI's mpirun
-/// sets OMPI_COMM_WORLD_SIZE, MPICH's and Slurm's PMI launchers PMI_SIZE.
-long mpi_job_size() {
-  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+/// The first of these environment variables that holds a non-negative integer, else `fallback`.
+long env_integer(std::initializer_list<const char*> vars, long fallback) {
+  for (const char* var : vars)
     if (const char* v = std::getenv(var)) {
       char* end = nullptr;
       const long n = std::strtol(v, &end, 10);
-      if (end != v && n > 0) return n;
+      if (end != v && n >= 0) return n;
     }
-  return 1;
+  return fallback;
 }
-
-/// This process's rank in its MPI job (0 without a launcher).
-long mpi_job_rank() {
-  for (const char* var : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
-    if (const char* v = std::getenv(var)) {
-      char* end = nullptr;
-      const long r = std::strtol(v, &end, 10);
-      if (end != v && r >= 0) return r;
-    }
-  return 0;
-}
+/// The number of processes of the MPI job this process was started in and its rank (1 and 0 without a launcher):
+/// Open MPI's mpirun sets OMPI_COMM_WORLD_SIZE/_RANK, MPICH's and Slurm's PMI launchers PMI_SIZE/_RANK.
+long mpi_job_size() { return std::max(1L, env_integer({"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"}, 1)); }
+long mpi_job_rank() { return env_integer({"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}, 0); }
 
 int cmd_run(int argc, char** argv, const std::vector<std::string>& args) {
   const long job_size = mpi_job_size();

@@ -7,26 +7,20 @@
 
 #include "talus/halo.hpp"
 
-namespace talus {
+namespace talus::halo {
 
-double global_sum(const Distribution* d, double v) {
-  if (d) d->sum({&v, 1});
+double sum(const State& s, double v) {
+  if (s.distribution) s.distribution->sum({&v, 1});
   return v;
 }
-double global_max(const Distribution* d, double v) {
-  if (d) d->max({&v, 1});
+double max(const State& s, double v) {
+  if (s.distribution) s.distribution->max({&v, 1});
   return v;
 }
-double global_min(const Distribution* d, double v) {
-  if (d) d->min({&v, 1});
+double min(const State& s, double v) {
+  if (s.distribution) s.distribution->min({&v, 1});
   return v;
 }
-
-namespace halo {
-
-double sum(const State& s, double v) { return global_sum(s.distribution, v); }
-double max(const State& s, double v) { return global_max(s.distribution, v); }
-double min(const State& s, double v) { return global_min(s.distribution, v); }
 
 namespace {
 
@@ -88,39 +82,25 @@ std::size_t migrate(State& s, const std::vector<int>& dest) {
 
 }  // namespace
 
-bool redistribute(State& s, Real radius, const std::function<void()>& sort) {
-  if (!distributed(s)) {
-    sort();
-    return true;
-  }
+void redistribute(State& s, Real radius, const std::function<void()>& sort) {
+  if (!distributed(s)) return sort();
   auto& ps = s.particles;
   auto& dec = s.decomposition;
   const Timer timer{dec.redistribute_seconds};
   Distribution& dist = *s.distribution;
   const int me = dist.rank(), np = dist.size();
   ++dec.rebuilds;
-  // loads: 1 + the neighbour count of the last list (the cost of a particle's rows), 1 where there is none yet.
-  // The ghosts are dropped; particles past them were added since the last call (every process added the same ones,
-  // or on the first call every process holds the whole scene): one process keeps each.
-  const bool first = dec.id_watermark < 0;
-  const bool have_pairs = s.pairs.n() == ps.size();
+  // drop the ghosts; on the first call every process holds the whole scene and keeps a block of it. Loads: 1 + the
+  // neighbour count of the last list (the cost of a particle's rows), 1 where there is none yet.
+  const bool first = dec.regions.empty();
+  const bool have_pairs = !first && s.pairs.n() == ps.size();
   std::vector<Real> load;
   {
-    std::vector<std::uint8_t> keep(ps.size(), 1);
-    const std::size_t first_new = first ? 0 : ps.owned() + ps.ghosts;
+    std::vector<std::uint8_t> keep(ps.size());
     for (std::size_t i = 0; i < ps.size(); ++i) {
-      if (i >= ps.owned() && i < first_new) {
-        keep[i] = 0;  // a ghost
-        continue;
-      }
-      if (i >= first_new) {
-        const auto owner = first ? static_cast<std::int64_t>(i * static_cast<std::size_t>(np) / ps.size())
-                                 : ps.id[i] % np;
-        keep[i] = owner == me;
-      }
+      keep[i] = first ? i * static_cast<std::size_t>(np) / ps.size() == static_cast<std::size_t>(me) : i < ps.owned();
       if (keep[i])
-        load.push_back(1.0 + (have_pairs && i < first_new
-                                  ? static_cast<Real>(s.pairs.offset[i + 1] - s.pairs.offset[i]) : 0.0));
+        load.push_back(1.0 + (have_pairs ? static_cast<Real>(s.pairs.offset[i + 1] - s.pairs.offset[i]) : 0.0));
     }
     ps.ghosts = 0;
     ps.compact(keep);
@@ -152,7 +132,6 @@ bool redistribute(State& s, Real radius, const std::function<void()>& sort) {
   dist.sum({&moved, 1});
   dec.migrated += static_cast<std::size_t>(moved);
   if (repartition) dec.regions = owned_boxes(s);
-  dec.id_watermark = static_cast<std::int64_t>(ps.next_id()) - 1;
   sort();
   // the ghost layer: every owned particle within `radius` of another process's bounding box goes there as a ghost
   const std::vector<Box> boxes = owned_boxes(s);
@@ -168,51 +147,35 @@ bool redistribute(State& s, Real radius, const std::function<void()>& sort) {
   dec.ghost_source.resize(sends.size());
   for (std::size_t k = 0; k < sends.size(); ++k) to[k] = sends[k].first, dec.ghost_source[k] = sends[k].second;
   const std::size_t incoming = dist.plan(to);
-  std::vector<double> rows;
-  ps.pack(dec.ghost_source, rows);
-  std::vector<double> received(incoming * ps.record_width());
-  dist.exchange(rows, ps.record_width(), received);
+  const std::size_t width = ps.record_width();
+  dec.send_buffer.clear();
+  ps.pack(dec.ghost_source, dec.send_buffer);
+  std::vector<double> received(incoming * width);
+  dist.exchange(dec.send_buffer, width, received);
   ps.append_records(received);
   ps.ghosts = incoming;
   dec.planned = true;
   dec.ghost_ratio_sum += ps.owned() ? static_cast<double>(ps.ghosts) / static_cast<double>(ps.owned()) : 0.0;
-  return true;
+}
+
+void exchange_ghost_rows(State& s, std::size_t width) {
+  auto& dec = s.decomposition;
+  if (!dec.planned) throw std::logic_error("halo::refresh: no ghost plan (the particles changed since the last rebuild)");
+  const Timer timer{dec.refresh_seconds};
+  dec.receive_buffer.resize(s.particles.ghosts * width);
+  s.distribution->exchange(dec.send_buffer, width, dec.receive_buffer);
+  dec.refresh_bytes += 8.0 * static_cast<double>(dec.receive_buffer.size());
 }
 
 void refresh(State& s) {
   if (!distributed(s)) return;
   auto& ps = s.particles;
   auto& dec = s.decomposition;
-  if (!dec.planned) throw std::logic_error("halo::refresh: no ghost plan (the particles changed since the last rebuild)");
-  double wanted[2] = {s.velocity_gradient.size() == ps.size() ? 1.0 : 0.0,
-                      s.friction_pressure.size() == ps.size() ? 1.0 : 0.0};
-  {
-    const Timer timer{dec.refresh_seconds};
-    std::vector<double> rows;
-    ps.pack(dec.ghost_source, rows);
-    std::vector<double> received(ps.ghosts * ps.record_width());
-    s.distribution->exchange(rows, ps.record_width(), received);
-    ps.write_records(received, ps.owned());
-    ++dec.refreshes;
-    dec.refresh_bytes += 8.0 * static_cast<double>(received.size());
-    // the state's per-step arrays, where any process has them for its current particles
-    s.distribution->max(wanted);
-  }
-  if (wanted[0] > 0) refresh(s, s.velocity_gradient);
-  if (wanted[1] > 0) refresh(s, s.friction_pressure);
-}
-
-void refresh_rows(State& s, std::vector<double>& rows, std::size_t width) {
-  if (!distributed(s)) return;
-  auto& dec = s.decomposition;
-  if (!dec.planned) throw std::logic_error("halo::refresh: no ghost plan (the particles changed since the last rebuild)");
-  const Timer timer{dec.refresh_seconds};
-  std::vector<double> out(dec.ghost_source.size() * width);
-  for (std::size_t k = 0; k < dec.ghost_source.size(); ++k)
-    std::copy_n(&rows[dec.ghost_source[k] * width], width, &out[k * width]);
-  const std::size_t first = s.particles.owned();
-  s.distribution->exchange(out, width, std::span<double>(rows).subspan(first * width, s.particles.ghosts * width));
-  dec.refresh_bytes += 8.0 * static_cast<double>(s.particles.ghosts * width);
+  dec.send_buffer.clear();
+  ps.pack(dec.ghost_source, dec.send_buffer);
+  exchange_ghost_rows(s, ps.record_width());
+  ps.write_records(dec.receive_buffer, ps.owned());
+  ++dec.refreshes;
 }
 
 std::vector<long long> global_rows(State& s) {
@@ -232,7 +195,7 @@ std::vector<long long> global_rows(State& s) {
 const State& gathered(State& s) {
   if (!distributed(s)) return s;
   auto& dec = s.decomposition;
-  if (dec.gathered && dec.gathered_step == s.step && dec.gathered->particles.size() > 0) return *dec.gathered;
+  if (dec.gathered && dec.gathered_step == s.step) return *dec.gathered;
   const Timer timer{dec.gather_seconds};
   const auto& ps = s.particles;
   std::vector<Index> mine(ps.owned());
@@ -251,5 +214,4 @@ const State& gathered(State& s) {
   return *dec.gathered;
 }
 
-}  // namespace halo
-}  // namespace talus
+}  // namespace talus::halo

@@ -145,13 +145,6 @@ std::size_t ParticleSet::count(Kind k) const {
 }
 
 namespace {
-// Components of one element of a field in a particle record.
-template <class T>
-constexpr std::size_t components() {
-  if constexpr (std::is_same_v<T, Vec>) return kDim;
-  else if constexpr (std::is_same_v<T, Mat>) return kDim * kDim;
-  else return 1;
-}
 template <class T>
 void put(const T& v, double* out) {
   if constexpr (std::is_same_v<T, Vec> || std::is_same_v<T, Mat>)
@@ -173,7 +166,7 @@ std::size_t ParticleSet::record_width(bool extra) const {
   for_each_field(
       const_cast<ParticleSet&>(*this), const_cast<ParticleSet*>(this)->scalars_,
       const_cast<ParticleSet*>(this)->vectors_,
-      [&](auto& a) { w += components<typename std::remove_reference_t<decltype(a)>::value_type>(); }, extra);
+      [&](auto& a) { w += field_components<typename std::remove_reference_t<decltype(a)>::value_type>(); }, extra);
   return w;
 }
 
@@ -185,7 +178,7 @@ void ParticleSet::pack(std::span<const Index> which, std::vector<double>& out, b
   for_each_field(self, self.scalars_, self.vectors_, [&](auto& a) {
     using T = typename std::remove_reference_t<decltype(a)>::value_type;
     for (std::size_t k = 0; k < which.size(); ++k) put<T>(a[which[k]], &out[base + k * width + offset]);
-    offset += components<T>();
+    offset += field_components<T>();
   }, extra);
 }
 
@@ -196,7 +189,7 @@ void ParticleSet::write_records(std::span<const double> records, std::size_t fir
   for_each_field(*this, scalars_, vectors_, [&](auto& a) {
     using T = typename std::remove_reference_t<decltype(a)>::value_type;
     for (std::size_t k = 0; k < count; ++k) take<T>(&records[k * width + offset], a[first + k]);
-    offset += components<T>();
+    offset += field_components<T>();
   }, extra);
 }
 

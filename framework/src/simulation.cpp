@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -241,12 +242,10 @@ struct Simulation::Impl {
       escaped_mass += ps.m[i];
       if (escaped_log.size() < 20) escaped_log.push_back(where);
     }
-    if (distributed()) {
-      double failed[2] = {failure.empty() ? 0.0 : 1.0, static_cast<double>(s.distribution->rank())};
-      double first = failure.empty() ? 1e9 : failed[1];
-      s.distribution->max({failed, 1});
-      s.distribution->min({&first, 1});
-      if (failed[0] > 0 && failure.empty())
+    if (distributed()) {  // the lowest rank that failed, or infinity
+      const double first = halo::min(s, failure.empty() ? std::numeric_limits<double>::infinity()
+                                                         : static_cast<double>(s.distribution->rank()));
+      if (std::isfinite(first) && failure.empty())
         failure = "process " + std::to_string(static_cast<int>(first)) + " stopped the run (its diagnosis is in its "
                   "output; the first such process's is printed by it)";
     }
@@ -658,6 +657,10 @@ struct Simulation::Impl {
       reason = std::string("output could not be written: ") + e.what();
       results_final = false;
       if (progress) progress->finish("failed: " + reason);
+    }
+    if (distributed()) {  // every process's escapes (the list of the first ones is rank 0's)
+      escaped_particles = static_cast<std::size_t>(halo::sum(s, static_cast<double>(escaped_particles)));
+      escaped_mass = halo::sum(s, escaped_mass);
     }
     if (escaped_particles > 0)
       reason += "; " + std::to_string(escaped_particles) +

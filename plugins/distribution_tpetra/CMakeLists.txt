@@ -5,26 +5,18 @@ if(NOT TALUS_WITH_TRILINOS)
   return()
 endif()
 
-find_package(MPI REQUIRED COMPONENTS CXX)
 find_path(DISTRIBUTION_TRILINOS_INCLUDE_DIR Zoltan2_PartitioningProblem.hpp PATH_SUFFIXES trilinos)
 find_path(DISTRIBUTION_SCOTCH_INCLUDE_DIR ptscotch.h PATH_SUFFIXES scotch)
 if(NOT DISTRIBUTION_TRILINOS_INCLUDE_DIR OR NOT DISTRIBUTION_SCOTCH_INCLUDE_DIR)
-  message(FATAL_ERROR "distribution plug-in: Zoltan2 headers (Zoltan2_PartitioningProblem.hpp) or ptscotch.h not "
+  message(FATAL_ERROR "distribution_tpetra plug-in: Zoltan2 headers (Zoltan2_PartitioningProblem.hpp) or ptscotch.h not "
     "found. Install libtrilinos-zoltan2-dev, libtrilinos-zoltan-dev and libptscotch-dev (scripts/install-deps.sh), "
     "or configure with -DTALUS_WITH_TRILINOS=OFF.")
 endif()
-add_library(distribution_trilinos INTERFACE)
+talus_trilinos_libraries(distribution_trilinos WHAT "distribution_tpetra plug-in" LIBRARIES
+  trilinos_zoltan2 trilinos_zoltan trilinos_tpetra trilinos_kokkoskernels trilinos_teuchoscomm
+  trilinos_teuchosparameterlist trilinos_teuchoscore trilinos_teuchosnumerics trilinos_kokkoscore)
 target_include_directories(distribution_trilinos SYSTEM INTERFACE "${DISTRIBUTION_TRILINOS_INCLUDE_DIR}"
   "${DISTRIBUTION_SCOTCH_INCLUDE_DIR}")
-foreach(lib trilinos_zoltan2 trilinos_zoltan trilinos_tpetra trilinos_kokkoskernels trilinos_teuchoscomm
-    trilinos_teuchosparameterlist trilinos_teuchoscore trilinos_teuchosnumerics trilinos_kokkoscore)
-  find_library(DISTRIBUTION_LIB_${lib} ${lib})
-  if(NOT DISTRIBUTION_LIB_${lib})
-    message(FATAL_ERROR "distribution plug-in: library ${lib} not found (or configure with -DTALUS_WITH_TRILINOS=OFF)")
-  endif()
-  target_link_libraries(distribution_trilinos INTERFACE "${DISTRIBUTION_LIB_${lib}}")
-endforeach()
-target_link_libraries(distribution_trilinos INTERFACE MPI::MPI_CXX)
 
 talus_add_plugin(distribution_tpetra SOURCES plugin.cpp tpetra_distribution.cpp zoltan2_partition.cpp
   LIBRARIES distribution_trilinos)

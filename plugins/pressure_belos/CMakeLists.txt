@@ -5,27 +5,19 @@ if(NOT TALUS_WITH_TRILINOS)
   return()
 endif()
 
-find_package(MPI REQUIRED COMPONENTS CXX)
 find_path(BELOS_TRILINOS_INCLUDE_DIR Tpetra_Core.hpp PATH_SUFFIXES trilinos)
 if(NOT BELOS_TRILINOS_INCLUDE_DIR)
   message(FATAL_ERROR "belos plug-in: Trilinos headers (Tpetra_Core.hpp) not found. Install the Trilinos "
     "tpetra/belos/ifpack2/muelu -dev packages (scripts/install-deps.sh) and libopenmpi-dev, or configure with -DTALUS_WITH_TRILINOS=OFF.")
 endif()
-add_library(belos_trilinos INTERFACE)
+talus_trilinos_libraries(belos_trilinos WHAT "belos plug-in" LIBRARIES
+  # MueLu (algebraic multigrid preconditioner) needs, besides libtrilinos-muelu-dev, the headers of Xpetra, Thyra,
+  # RTOp, Epetra and EpetraExt (Debian's MueLu_config.hpp defines HAVE_MUELU_EPETRAEXT; Xpetra_BlockedCrsMatrix.hpp
+  # includes Thyra), see scripts/install-deps.sh.
+  trilinos_muelu-adapters trilinos_muelu-interface trilinos_muelu trilinos_xpetra-sup trilinos_xpetra trilinos_ifpack2
+  trilinos_belostpetra trilinos_belos trilinos_tpetra trilinos_kokkoskernels trilinos_teuchoscomm
+  trilinos_teuchosparameterlist trilinos_teuchoscore trilinos_teuchosnumerics trilinos_kokkoscore)
 target_include_directories(belos_trilinos SYSTEM INTERFACE "${BELOS_TRILINOS_INCLUDE_DIR}")
-# MueLu (algebraic multigrid preconditioner) needs, besides libtrilinos-muelu-dev, the headers of Xpetra, Thyra, RTOp,
-# Epetra and EpetraExt (Debian's MueLu_config.hpp defines HAVE_MUELU_EPETRAEXT; Xpetra_BlockedCrsMatrix.hpp includes
-# Thyra), see scripts/install-deps.sh.
-foreach(lib trilinos_muelu-adapters trilinos_muelu-interface trilinos_muelu trilinos_xpetra-sup trilinos_xpetra trilinos_ifpack2 trilinos_belostpetra trilinos_belos trilinos_tpetra trilinos_kokkoskernels
-    trilinos_teuchoscomm trilinos_teuchosparameterlist trilinos_teuchoscore trilinos_teuchosnumerics
-    trilinos_kokkoscore)
-  find_library(BELOS_LIB_${lib} ${lib})
-  if(NOT BELOS_LIB_${lib})
-    message(FATAL_ERROR "belos plug-in: library ${lib} not found (or configure with -DTALUS_WITH_TRILINOS=OFF)")
-  endif()
-  target_link_libraries(belos_trilinos INTERFACE "${BELOS_LIB_${lib}}")
-endforeach()
-target_link_libraries(belos_trilinos INTERFACE MPI::MPI_CXX)
 
 # Sanitizer build: Open MPI and Kokkos keep process-lifetime allocations, some in MCA components that are unloaded
 # before LeakSanitizer reports (so no suppression can name them). The belos tests keep AddressSanitizer and UBSan but

@@ -153,11 +153,8 @@ struct BelosSolver::Impl {
 
   bool has_preconditioner() const { return preconditioner || multigrid; }
   void build(const SparseSystem& A);
-  void build_distributed(const SparseSystem& A);
   bool values_changed(const SparseSystem& A) const;
   void make_problem();
-  void finish_build(const RCP<const Map>& col_map, const SparseSystem& A, std::size_t rows, std::size_t local_nnz,
-                    const std::vector<LO>& entries, const std::vector<std::size_t>& row_ptr);
   void write_values(const SparseSystem& A);
   template <class HostValues>
   void copy_values(const SparseSystem& A, const HostValues& to) const;
@@ -315,11 +312,21 @@ BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>())
 BelosSolver::~BelosSolver() = default;
 
 // A new pattern: the Tpetra matrix of this process's rows, built from local arrays (column indices sorted by local
-// index, as Tpetra requires), a new preconditioner and linear problem.
+// index, as Tpetra requires), a new preconditioner and linear problem. This process's rows are a contiguous block of
+// global rows in both multi-process cases: a replicated system (every process has all of it, rows split in blocks;
+// a column's global index is its index) and a distributed one (SparseSystem::global: the rows are the owned
+// particles, numbered process by process; a column's global index is global[c]). Its columns are those rows, in
+// order, then the other columns they touch, sorted.
 void BelosSolver::Impl::build(const SparseSystem& A) {
-  if (A.distributed()) return build_distributed(A);
-  const auto global_n = static_cast<Tpetra::global_size_t>(A.n);
-  if (!row_map || row_map->getGlobalNumElements() != global_n) {
+  const bool distributed = A.distributed();
+  if (distributed) {
+    row_map = rcp(new Map(Teuchos::OrdinalTraits<Tpetra::global_size_t>::invalid(), A.owned, GO(0), comm));
+    X = rcp(new MV(row_map, 1));
+    B = rcp(new MV(row_map, 1));
+    gather = Teuchos::null;
+    X_full = Teuchos::null;
+  } else if (const auto global_n = static_cast<Tpetra::global_size_t>(A.n);
+             !row_map || row_map->getGlobalNumElements() != global_n) {
     row_map = rcp(new Map(global_n, GO(0), comm));  // contiguous blocks of rows
     X = rcp(new MV(row_map, 1));
     B = rcp(new MV(row_map, 1));
@@ -330,7 +337,8 @@ void BelosSolver::Impl::build(const SparseSystem& A) {
     }
   }
   const auto rows = static_cast<std::size_t>(row_map->getNodeNumElements());
-  first_row = rows ? static_cast<std::size_t>(row_map->getMinGlobalIndex()) : 0;
+  first_row = rows && !distributed ? static_cast<std::size_t>(row_map->getMinGlobalIndex()) : 0;  // local row 0
+  const GO first_gid = rows ? row_map->getMinGlobalIndex() : GO(0);
   value_offset = static_cast<std::size_t>(A.row_ptr[first_row]);
   const std::size_t local_nnz = static_cast<std::size_t>(A.row_ptr[first_row + rows]) - value_offset;
 
@@ -350,22 +358,24 @@ void BelosSolver::Impl::build(const SparseSystem& A) {
     col_map = row_map;  // local column index = global index, already sorted
     for (std::size_t k = 0; k < local_nnz; ++k) h_entries(k) = static_cast<LO>(A.col[value_offset + k]);
   } else {
-    // Column Map: this process's rows first (in order), then the other columns it touches (sorted).
-    std::vector<GO> remote;
-    for (std::size_t k = value_offset; k < value_offset + local_nnz; ++k) {
+    auto gid = [&](std::size_t k) -> GO {  // the global column of value slot k
       const auto c = static_cast<std::size_t>(A.col[k]);
-      if (c < first_row || c >= first_row + rows) remote.push_back(static_cast<GO>(c));
-    }
+      return distributed ? static_cast<GO>(A.global[c]) : static_cast<GO>(c);
+    };
+    const GO end_gid = first_gid + static_cast<GO>(rows);
+    std::vector<GO> remote;
+    for (std::size_t k = value_offset; k < value_offset + local_nnz; ++k)
+      if (const GO g = gid(k); g < first_gid || g >= end_gid) remote.push_back(g);
     std::sort(remote.begin(), remote.end());
     remote.erase(std::unique(remote.begin(), remote.end()), remote.end());
     std::vector<GO> gids(rows);
-    std::iota(gids.begin(), gids.end(), static_cast<GO>(first_row));
+    std::iota(gids.begin(), gids.end(), first_gid);
     gids.insert(gids.end(), remote.begin(), remote.end());
     col_map = rcp(new Map(Teuchos::OrdinalTraits<Tpetra::global_size_t>::invalid(), Teuchos::ArrayView<const GO>(gids),
                           GO(0), comm));
-    auto local_index = [&](std::size_t c) -> LO {
-      if (c >= first_row && c < first_row + rows) return static_cast<LO>(c - first_row);
-      const auto it = std::lower_bound(remote.begin(), remote.end(), static_cast<GO>(c));
+    auto local_index = [&](GO g) -> LO {
+      if (g >= first_gid && g < end_gid) return static_cast<LO>(g - first_gid);
+      const auto it = std::lower_bound(remote.begin(), remote.end(), g);
       return static_cast<LO>(rows + static_cast<std::size_t>(it - remote.begin()));
     };
     value_source.resize(local_nnz);
@@ -373,7 +383,7 @@ void BelosSolver::Impl::build(const SparseSystem& A) {
     for (std::size_t i = 0; i < rows; ++i) {
       row.clear();
       for (std::size_t k = h_row_ptr(i); k < h_row_ptr(i + 1); ++k)
-        row.emplace_back(local_index(static_cast<std::size_t>(A.col[value_offset + k])), value_offset + k);
+        row.emplace_back(local_index(gid(value_offset + k)), value_offset + k);
       std::sort(row.begin(), row.end());
       for (std::size_t k = 0; k < row.size(); ++k) {
         h_entries(h_row_ptr(i) + k) = row[k].first;
@@ -414,76 +424,6 @@ void BelosSolver::Impl::make_problem() {
       problem->setRightPrec(prec);
   }
   solver->setProblem(problem);
-}
-
-// A distributed system (SparseSystem::global): this process's rows are its owned particles, numbered process by
-// process (a contiguous map), its columns those rows and the ghosts they reference.
-void BelosSolver::Impl::build_distributed(const SparseSystem& A) {
-  const std::size_t rows = A.owned;
-  row_map = rcp(new Map(Teuchos::OrdinalTraits<Tpetra::global_size_t>::invalid(), rows, GO(0), comm));
-  X = rcp(new MV(row_map, 1));
-  B = rcp(new MV(row_map, 1));
-  gather = Teuchos::null;
-  X_full = Teuchos::null;
-  first_row = 0;
-  value_offset = 0;
-  const std::size_t local_nnz = static_cast<std::size_t>(A.row_ptr[rows]);
-  std::vector<GO> remote;
-  for (std::size_t k = 0; k < local_nnz; ++k) {
-    const auto c = static_cast<std::size_t>(A.col[k]);
-    if (c >= rows) remote.push_back(static_cast<GO>(A.global[c]));
-  }
-  std::sort(remote.begin(), remote.end());
-  remote.erase(std::unique(remote.begin(), remote.end()), remote.end());
-  std::vector<GO> gids(rows);
-  for (std::size_t i = 0; i < rows; ++i) gids[i] = static_cast<GO>(A.global[i]);
-  gids.insert(gids.end(), remote.begin(), remote.end());
-  const RCP<const Map> col_map = rcp(new Map(Teuchos::OrdinalTraits<Tpetra::global_size_t>::invalid(),
-                                             Teuchos::ArrayView<const GO>(gids), GO(0), comm));
-  std::vector<std::size_t> row_ptr(rows + 1);
-  std::vector<LO> entries(local_nnz);
-  value_source.resize(local_nnz);
-  std::vector<std::pair<LO, std::size_t>> row;
-  for (std::size_t i = 0; i <= rows; ++i) row_ptr[i] = static_cast<std::size_t>(A.row_ptr[i]);
-  for (std::size_t i = 0; i < rows; ++i) {
-    row.clear();
-    for (std::size_t k = row_ptr[i]; k < row_ptr[i + 1]; ++k) {
-      const auto c = static_cast<std::size_t>(A.col[k]);
-      const LO lid = c < rows ? static_cast<LO>(c)
-                              : static_cast<LO>(rows + static_cast<std::size_t>(
-                                                           std::lower_bound(remote.begin(), remote.end(),
-                                                                            static_cast<GO>(A.global[c])) -
-                                                           remote.begin()));
-      row.emplace_back(lid, k);
-    }
-    std::sort(row.begin(), row.end());
-    for (std::size_t k = 0; k < row.size(); ++k) entries[row_ptr[i] + k] = row[k].first, value_source[row_ptr[i] + k] = row[k].second;
-  }
-  finish_build(col_map, A, rows, local_nnz, entries, row_ptr);
-}
-
-// The matrix from local CSR arrays (local column indices of col_map, sorted per row), its preconditioner and problem.
-void BelosSolver::Impl::finish_build(const RCP<const Map>& col_map, const SparseSystem& A, std::size_t rows,
-                                     std::size_t local_nnz, const std::vector<LO>& entries_in,
-                                     const std::vector<std::size_t>& row_ptr_in) {
-  using RowPtr = CrsMatrix::local_graph_device_type::row_map_type::non_const_type;
-  using Entries = CrsMatrix::local_graph_device_type::entries_type::non_const_type;
-  using Values = CrsMatrix::local_matrix_device_type::values_type;
-  RowPtr row_ptr(Kokkos::ViewAllocateWithoutInitializing("row_ptr"), rows + 1);
-  Entries entries(Kokkos::ViewAllocateWithoutInitializing("entries"), local_nnz);
-  Values values(Kokkos::ViewAllocateWithoutInitializing("values"), local_nnz);
-  auto h_row_ptr = Kokkos::create_mirror_view(row_ptr);
-  auto h_entries = Kokkos::create_mirror_view(entries);
-  auto h_values = Kokkos::create_mirror_view(values);
-  for (std::size_t i = 0; i <= rows; ++i) h_row_ptr(i) = row_ptr_in[i];
-  for (std::size_t k = 0; k < local_nnz; ++k) h_entries(k) = entries_in[k];
-  copy_values(A, h_values);
-  Kokkos::deep_copy(row_ptr, h_row_ptr);
-  Kokkos::deep_copy(entries, h_entries);
-  Kokkos::deep_copy(values, h_values);
-  matrix = rcp(new CrsMatrix(row_map, col_map, row_ptr, entries, values));
-  matrix->expertStaticFillComplete(row_map, row_map);
-  make_problem();
 }
 
 template <class HostValues>

@@ -83,9 +83,4 @@ class SerialDistribution final : public Distribution {
   }
 };
 
-/// The State's distribution (a SerialDistribution where none was set), for modules that reduce over processes.
-double global_sum(const Distribution* d, double v);
-double global_max(const Distribution* d, double v);
-double global_min(const Distribution* d, double v);
-
 }  // namespace talus

@@ -17,20 +17,22 @@ namespace talus::halo {
 /// More than one process.
 inline bool distributed(const State& s) { return s.distribution && s.distribution->size() > 1; }
 
-/// At a neighbour-list rebuild (collective). Drops the ghosts; hands particles added since the last call (a release
-/// stage: every process adds the same ones) to one process each; migrates every owned particle to the process whose
-/// region holds it, repartitioning (the module's partitioner, loads = neighbour counts) on the first call and when the
-/// load imbalance exceeds Decomposition::imbalance_threshold; calls `sort` to order the owned particles (cell order);
-/// appends the ghost layer of `radius`. Returns true when this process's owned particles changed (other rows).
-bool redistribute(State& s, Real radius, const std::function<void()>& sort);
+/// At a neighbour-list rebuild (collective). Drops the ghosts (on the first call, when every process holds the whole
+/// scene, it keeps a block of it); migrates every owned particle to the process whose region holds it, repartitioning
+/// (the module's partitioner, loads = 1 + neighbour count) on the first call and when the load imbalance exceeds
+/// Decomposition::imbalance_threshold; calls `sort` to order the owned particles (cell order); appends the ghost
+/// layer of `radius`. On one process it only calls `sort`.
+void redistribute(State& s, Real radius, const std::function<void()>& sort);
 
 /// Ghost refresh (collective): every particle field of every ghost from its owner.
 void refresh(State& s);
 
-/// Ghost refresh of per-particle work arrays of the scheme's (resized to the particle count first; collective).
-void refresh_rows(State& s, std::vector<double>& rows, std::size_t width);
+/// Ghost refresh of a per-particle array (resized to the particle count first; collective).
 template <class T>
 void refresh(State& s, std::vector<T>& a);
+/// The exchange under both: Decomposition::send_buffer holds the ghost sources' rows (`width` doubles each, plan
+/// order); receive_buffer gets the ghosts' rows.
+void exchange_ghost_rows(State& s, std::size_t width);
 
 /// Global reductions over processes (the identity on one).
 double sum(const State& s, double v);
@@ -45,38 +47,26 @@ std::vector<long long> global_rows(State& s);
 /// e.g. a scene's diagnostics), with the built-in fields (positions ... wall tags; no plug-in fields, no pairs); made
 /// at most once per step (collective). On one process: the state itself.
 const State& gathered(State& s);
-
-
 }  // namespace talus::halo
 
 // ------------------------------------------------------------------------------------------------ implementation
-namespace talus::halo::detail {
-template <class T>
-constexpr std::size_t width() {
-  if constexpr (std::is_same_v<T, Vec>) return kDim;
-  else if constexpr (std::is_same_v<T, Mat>) return kDim * kDim;
-  else return 1;
-}
-}  // namespace talus::halo::detail
-
 template <class T>
 void talus::halo::refresh(State& s, std::vector<T>& a) {
   if (!distributed(s)) return;
-  if (a.size() != s.particles.size()) a.resize(s.particles.size());  // stale (e.g. from before a rebuild): every
-                                                                     // process exchanges, or none
-  constexpr std::size_t w = detail::width<T>();
-  std::vector<double> rows(a.size() * w);
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if constexpr (w > 1)
-      for (std::size_t k = 0; k < w; ++k) rows[i * w + k] = a[i].data()[k];
-    else
-      rows[i] = static_cast<double>(a[i]);
-  }
-  refresh_rows(s, rows, w);
-  for (std::size_t i = s.particles.owned(); i < a.size(); ++i) {
-    if constexpr (w > 1)
-      for (std::size_t k = 0; k < w; ++k) a[i].data()[k] = rows[i * w + k];
-    else
-      a[i] = static_cast<T>(rows[i]);
-  }
+  auto& dec = s.decomposition;
+  const std::size_t owned = s.particles.owned();
+  a.resize(s.particles.size());
+  constexpr std::size_t w = field_components<T>();
+  auto put = [](const T& v, double* out) {
+    if constexpr (w > 1) std::copy_n(v.data(), w, out);
+    else *out = static_cast<double>(v);
+  };
+  auto take = [](const double* in, T& v) {
+    if constexpr (w > 1) std::copy_n(in, w, v.data());
+    else v = static_cast<T>(*in);
+  };
+  dec.send_buffer.resize(dec.ghost_source.size() * w);
+  for (std::size_t k = 0; k < dec.ghost_source.size(); ++k) put(a[dec.ghost_source[k]], &dec.send_buffer[k * w]);
+  exchange_ghost_rows(s, w);
+  for (std::size_t g = 0; g < s.particles.ghosts; ++g) take(&dec.receive_buffer[g * w], a[owned + g]);
 }

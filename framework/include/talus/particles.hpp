@@ -4,6 +4,7 @@
 #include <map>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "talus/config.hpp"
@@ -15,6 +16,14 @@ namespace talus {
 enum class Kind : std::uint8_t { material = 0, wall = 1, gate = 2 };
 inline bool is_material(Kind k) { return k == Kind::material; }
 inline bool is_boundary(Kind k) { return k != Kind::material; }
+
+/// Doubles per element of a per-particle array in a particle record (a Vec kDim, a Mat kDim^2, any scalar 1).
+template <class T>
+constexpr std::size_t field_components() {
+  if constexpr (std::is_same_v<T, Vec>) return kDim;
+  else if constexpr (std::is_same_v<T, Mat>) return kDim * kDim;
+  else return 1;
+}
 
 class CheckpointWriter;
 class CheckpointReader;

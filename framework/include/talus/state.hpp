@@ -12,7 +12,7 @@ namespace talus {
 
 /// How the particles of a distributed run are spread (framework/src/distribution.cpp keeps it); empty on one process.
 struct Decomposition {
-  std::vector<Box> regions;              ///< each process's region, from the last partition
+  std::vector<Box> regions;              ///< each process's region, from the last partition (empty: not yet)
   std::vector<Index> ghost_source;       ///< the owned particles sent as ghosts, in plan order
   bool planned = false;                  ///< the ghost plan matches the particles
   Real imbalance_threshold = 1.1;        ///< repartition when the largest load exceeds this many times the mean
@@ -22,9 +22,9 @@ struct Decomposition {
   double refresh_bytes = 0.0;            ///< bytes received by this process in ghost refreshes, in total
   double ghost_ratio_sum = 0.0;          ///< sum over rebuilds of ghosts / owned (for the mean)
   double refresh_seconds = 0.0, gather_seconds = 0.0, redistribute_seconds = 0.0;  ///< wall time in each
-  std::int64_t id_watermark = -1;        ///< particles with an id above it were added since the last distribution
   std::size_t gathered_step = static_cast<std::size_t>(-1);  ///< the step `gathered` was made at
   std::shared_ptr<struct State> gathered;  ///< every process's owned particles (the scenes' view), on every process
+  std::vector<double> send_buffer, receive_buffer;  ///< ghost refresh scratch (kept: no allocation per refresh)
 };
 
 struct State {

@@ -1,5 +1,7 @@
 #include "talus/isph/stress.hpp"
 
+#include "talus/halo.hpp"
+
 #include "talus/fields.hpp"
 
 namespace talus::isph {
@@ -52,6 +54,7 @@ void Stress::strain_rate(State& s, const StepData& d, StageTimes& times) const {
     ps.strain_rate[a] = g + g.transpose();
     if (keep) s.velocity_gradient[a] = g;
   }
+  if (keep) halo::refresh(s, s.velocity_gradient);  // distributed: neighbours read it (stress.remainder = transpose)
 }
 
 /// state.friction_pressure, which the rheology reads: material_friction_pressure on material particles,
