@@ -131,6 +131,11 @@ struct BelosSolver::Impl {
   std::string solver_name, preconditioner_name;  // as given; preconditioner_name empty for none
   bool use_muelu = false;                         // preconditioner MueLu (else Ifpack2 or none)
   RCP<ParameterList> belos_params, ifpack2_params, muelu_params;
+  // over several processes: the list for systems without positions, whose coarsest level is smoothed (null: none)
+  RCP<ParameterList> muelu_smoothed_coarse;
+  bool repartition = false;  // muelu_params repartitions the coarse levels by the rows' positions
+  int coarse_max_size = 0;
+  bool gathered_coarse = false;  // the current hierarchy's coarse levels are repartitioned
   double tolerance = 0.0;
 
   // Tpetra objects for the current pattern (built on the first solve).
@@ -154,7 +159,7 @@ struct BelosSolver::Impl {
   bool has_preconditioner() const { return preconditioner || multigrid; }
   void build(const SparseSystem& A);
   bool values_changed(const SparseSystem& A) const;
-  void make_problem();
+  void make_problem(const SparseSystem& A);
   void write_values(const SparseSystem& A);
   template <class HostValues>
   void copy_values(const SparseSystem& A, const HostValues& to) const;
@@ -245,16 +250,28 @@ BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>())
     // at 524k, with the cheaper hierarchy (README, "MueLu vs RILUK").
     m.muelu_params->set("aggregation: drop tol", 0.05);
     merge_table(params.table("muelu"), &muelu::valid_parameters(), false, params, "muelu", *m.muelu_params);
-    // Over several processes, Debian's 13.2 MueLu + Amesos2 KLU2 coarse solve returns a wrong coarse solution (with
-    // "max levels": 1, i.e. KLU2 on the whole matrix, CG stalls at a relative residual of 0.25 on 2 processes;
-    // also for a matrix built by insertGlobalValues + fillComplete), so there the coarsest level is smoothed
-    // instead unless the scene names a coarse solver.
-    // A smoothed coarsest level must be small to act as a solve: with MueLu's default "coarse: max size" 2000, CG
-    // needs 38 iterations per pressure solve on the flagship collapse over 2 processes (6 on one); with 100, 7.2
-    // (30: the same; 300: 13.4), docs/distributed.md.
+    // Over several processes, Debian's 13.2 Amesos2 KLU2 returns a wrong solution for a matrix on a communicator of
+    // more than one process, even when one process holds all the rows (with "max levels": 1 CG stalls at a relative
+    // residual of 0.25 on 2 processes; docs/distributed.md). MueLu's repartitioning moves the coarse levels to fewer
+    // processes and, below "coarse: max size" rows, to one process on a communicator of its own, where KLU2 solves
+    // correctly: Zoltan2 partitions the rows' positions (SparseSystem::coordinates) at each level that has fewer than
+    // "repartition: min rows per proc" rows per process, set to "coarse: max size" so that the coarsest level ends on
+    // one process. A system without positions (a replicated system, or one no larger than a coarse level) smooths
+    // its coarsest level instead, capped at 100 rows: with a smoothed coarse level of MueLu's default 2000 rows CG
+    // needs 38 iterations per pressure solve on the flagship collapse over 2 processes (6 on one); with 100, 7.2.
+    // Either way only when the scene names no coarse solver.
     if (m.comm->getSize() > 1 && !m.muelu_params->isParameter("coarse: type")) {
-      m.muelu_params->set("coarse: type", std::string("RELAXATION"));
-      if (!m.muelu_params->isParameter("coarse: max size")) m.muelu_params->set("coarse: max size", 100);
+      m.muelu_smoothed_coarse = rcp(new ParameterList(*m.muelu_params));
+      m.muelu_smoothed_coarse->set("coarse: type", std::string("RELAXATION"));
+      if (!m.muelu_params->isParameter("coarse: max size")) m.muelu_smoothed_coarse->set("coarse: max size", 100);
+      ParameterList& r = *m.muelu_params;
+      m.coarse_max_size = r.isParameter("coarse: max size") ? r.get<int>("coarse: max size")
+                                                           : muelu::valid_parameters().get<int>("coarse: max size");
+      if (!r.isParameter("repartition: enable")) r.set("repartition: enable", true);
+      if (!r.isParameter("repartition: partitioner")) r.set("repartition: partitioner", std::string("zoltan2"));
+      if (!r.isParameter("repartition: start level")) r.set("repartition: start level", 1);
+      if (!r.isParameter("repartition: min rows per proc")) r.set("repartition: min rows per proc", m.coarse_max_size);
+      m.repartition = r.get<bool>("repartition: enable");
     }
     // MueLu checks its list (unknown keys, wrong types, with a did-you-mean) when it builds a hierarchy: build one on
     // a small 1D Laplacian now, so that a wrong table is an InputError of the scene and not a failed first solve.
@@ -272,8 +289,15 @@ BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>())
       probe->insertGlobalValues(g, Teuchos::ArrayView<const GO>(cols), Teuchos::ArrayView<const double>(vals));
     }
     probe->fillComplete();
+    ParameterList probe_params(*m.muelu_params);
+    if (m.repartition) {  // positions on a line, as a distributed system passes them
+      const auto coordinates = rcp(new Tpetra::MultiVector<double, LO, GO, Node>(probe_map, kDim));
+      auto c = coordinates->getDataNonConst(0);
+      for (LO i = 0; i < probe_n; ++i) c[static_cast<std::size_t>(i)] = static_cast<double>(g0 + i);
+      probe_params.sublist("user data").set("Coordinates", coordinates);
+    }
     try {
-      muelu::create(probe, *m.muelu_params);
+      muelu::create(probe, probe_params);
     } catch (const std::exception& e) {
       params.fail("muelu", "MueLu rejects the parameters: " + trilinos_message(e));
     }
@@ -398,18 +422,34 @@ void BelosSolver::Impl::build(const SparseSystem& A) {
   Kokkos::deep_copy(values, h_values);
   matrix = rcp(new CrsMatrix(row_map, col_map, row_ptr, entries, values));
   matrix->expertStaticFillComplete(row_map, row_map);
-  make_problem();
+  make_problem(A);
 }
 
 // The linear problem of the new matrix and its preconditioner (MueLu: symbolic and numeric set-up in one; Ifpack2:
 // initialize, compute() follows).
-void BelosSolver::Impl::make_problem() {
+void BelosSolver::Impl::make_problem(const SparseSystem& A) {
   problem = rcp(new Problem(matrix, X, B));
   preconditioner = Teuchos::null;
   multigrid = Teuchos::null;
   RCP<OP> prec;
   if (use_muelu) {
-    multigrid = muelu::create(matrix, *muelu_params);
+    const std::size_t rows = row_map->getNodeNumElements();
+    gathered_coarse = repartition && A.coordinates.size() == A.n * kDim &&
+                      row_map->getGlobalNumElements() > static_cast<Tpetra::global_size_t>(coarse_max_size);
+    if (!muelu_smoothed_coarse) {
+      multigrid = muelu::create(matrix, *muelu_params);
+    } else if (!gathered_coarse) {
+      multigrid = muelu::create(matrix, *muelu_smoothed_coarse);
+    } else {
+      const auto coordinates = rcp(new Tpetra::MultiVector<double, LO, GO, Node>(row_map, kDim));
+      for (int k = 0; k < kDim; ++k) {
+        auto c = coordinates->getDataNonConst(static_cast<std::size_t>(k));
+        for (std::size_t i = 0; i < rows; ++i) c[i] = A.coordinates[(first_row + i) * kDim + static_cast<std::size_t>(k)];
+      }
+      ParameterList list(*muelu_params);
+      list.sublist("user data").set("Coordinates", coordinates);
+      multigrid = muelu::create(matrix, list);
+    }
     prec = multigrid;
   } else if (!preconditioner_name.empty()) {
     preconditioner = Ifpack2::Factory::create<RowMatrix>(preconditioner_name, matrix);
@@ -498,7 +538,13 @@ SolveStats BelosSolver::solve(const SparseSystem& A, std::span<const Real> b, st
     } else if (m.values_changed(A)) {
       m.write_values(A);
       if (m.preconditioner) m.preconditioner->compute();
-      if (m.multigrid) muelu::reuse(m.matrix, *m.multigrid);  // what it keeps: the muelu table's "reuse: type"
+      // MueLu's update keeps what the muelu table's "reuse: type" says. A hierarchy whose coarse levels were moved to
+      // fewer processes is built anew instead: Debian's 13.2 update of it deadlocks after some steps (one process
+      // has left the update while another still builds a repartitioned level; docs/distributed.md).
+      if (m.multigrid && m.gathered_coarse)
+        m.make_problem(A);
+      else if (m.multigrid)
+        muelu::reuse(m.matrix, *m.multigrid);
     }  // else: same pattern and values, matrix and preconditioner are current
     m.values_id = A.values_id;
   } catch (const std::runtime_error& e) {  // Ifpack2 reports a failed factorisation (zero pivot, ...) this way

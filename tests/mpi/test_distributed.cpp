@@ -193,5 +193,10 @@ TEST(Distributed, FlagshipRunoutWithinTheRunToRunScatter) {
   EXPECT_LT(std::abs(h2 - h1) / h1, 0.02) << "final height one process " << h1 << ", two " << h2;
   EXPECT_NEAR(two["mass"]["final"].get<double>(), two["mass"]["initial"].get<double>(),
               1e-12 * two["mass"]["initial"].get<double>());
+  // Multigrid with an exact coarse solve converges independently of how the rows are split; only the smoother's
+  // coupling across the cut (Gauss-Seidel within a process, Jacobi between them) changes. A wrong coarse solve
+  // (Debian's KLU2 on a multi-process communicator) took 6.7x the iterations, a smoothed coarse level 1.26x.
+  const double it1 = one["pressure_solver"]["mean_iterations"], it2 = two["pressure_solver"]["mean_iterations"];
+  EXPECT_LT(it2, 1.15 * it1) << "CG iterations per pressure solve: one process " << it1 << ", two " << it2;
   fs::remove_all(d);
 }

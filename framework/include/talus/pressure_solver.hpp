@@ -33,6 +33,10 @@ struct SparseSystem {
   /// Empty on one process: the whole system is here.
   std::vector<long long> global;
   std::size_t owned = 0;
+  /// The rows' particle positions when the pattern was built [m], kDim per row (x0, y0, x1, ...): for solvers that
+  /// partition geometrically, e.g. MueLu's repartitioning of the coarse levels over several processes. Filled only
+  /// for distributed systems (empty otherwise).
+  std::vector<Real> coordinates;
   bool distributed() const { return !global.empty(); }
 };
 

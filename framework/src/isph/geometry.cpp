@@ -70,6 +70,9 @@ void Geometry::build_list(State& s, StepData& d) {
   d.A.pattern_id = search_.graph_id();
   d.A.global = halo::global_rows(s);  // distributed: the rows' global numbering (empty on one process)
   d.A.owned = s.particles.owned();
+  d.A.coordinates.clear();
+  if (d.A.distributed())
+    for (const Vec& x : x_at_build_) d.A.coordinates.insert(d.A.coordinates.end(), x.data(), x.data() + kDim);
 }
 
 /// Every Verlet pair plus the diagonal, columns sorted. Rebuilt only with the neighbour list, so between rebuilds the

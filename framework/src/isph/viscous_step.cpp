@@ -77,6 +77,7 @@ void ViscousStep::solve(State& s, StepData& d, Real dt, StageTimes& times) {
     M_.ordering_id = A.ordering_id;
     M_.global = A.global;
     M_.owned = A.owned;
+    M_.coordinates = A.coordinates;
   }
   rhs_v_.resize(n);
   morris_v_.resize(n);
