@@ -90,7 +90,7 @@ TEST(Distributed, HydrostaticPressureIsTheOneProcessPressure) {
   const auto p1 = frame(d / "one" / "frames" / "particles_00001.csv");
   const double rho_g_h = 1000 * 9.81 * 0.4;
   for (int n : {2, 4}) {
-    const fs::path out = d / ("n" + std::to_string(n));
+    const fs::path out = d / fs::path("n").concat(std::to_string(n));
     const json many = run(n, "examples/verification/hydrostatic.yaml", args, out);
     EXPECT_EQ(many["distribution"]["processes"], n);
     EXPECT_EQ(many["particles"], one["particles"]);
@@ -177,8 +177,8 @@ TEST(Distributed, RefusesWhatItCannotDistribute) {
 // The flagship collapse (a = 1.999, mu(I), 64 across, to rest) on 2 processes against one: the runout within twice
 // the run-to-run scatter of single runs at this resolution (the standard deviation 0.046 d_i of the convergence
 // study's three realisations, docs/convergence.md: standard error 0.027 x sqrt 3), the final height within 2%, the
-// mass to round-off. Measured: 2.2746 (one process), 2.2255 (two, -2.2%), 2.2893 (four, +0.6%); final height
-// 1.1796, 1.1794, 1.1793.
+// mass to round-off. Measured (2026-12-24): 2.2746 (one process), 2.2307 (two, -1.9%); final height
+// 1.1796, 1.1802.
 TEST(Distributed, FlagshipRunoutWithinTheRunToRunScatter) {
   const fs::path d = temp_dir("flagship");
   const std::string args =
