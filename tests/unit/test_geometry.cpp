@@ -36,6 +36,21 @@ TEST(FrontPosition, ManyIsolatedGrainsAheadAreAllSkipped) {
   EXPECT_NEAR(talus::geometry::front_position(s, 0, 3), 0.1, 1e-12);
 }
 
+// More strays than the first partial sort holds (64 coordinates): the walk sorts further until it reaches the bulk.
+TEST(FrontPosition, HundredsOfStrayGroupsAheadAreAllSkipped) {
+  State s = block();
+  for (int k = 1; k <= 150; ++k)  // 150 detached triples, 5 dx apart: 450 coordinates ahead of the block
+    for (int q = 0; q < 3; ++q) add(s, 0.095 + 0.05 * k, 0.005 + 0.01 * q);
+  EXPECT_NEAR(talus::geometry::front_position(s, 0, 3), 0.1, 1e-12);
+}
+
+// A connected tongue longer than the first partial sort: one group, which counts.
+TEST(FrontPosition, ConnectedTongueLongerThanTheSortedPartCounts) {
+  State s = block();
+  for (int k = 1; k <= 100; ++k) add(s, 0.095 + 0.02 * k);
+  EXPECT_NEAR(talus::geometry::front_position(s, 0, 3), 0.095 + 2.0 + 0.005, 1e-12);
+}
+
 TEST(FrontPosition, ConnectedTongueCounts) {
   State s = block();
   for (int k = 1; k <= 10; ++k) add(s, 0.095 + 0.02 * k);  // a monolayer tongue, grains 2 dx apart (< 2h)

@@ -60,16 +60,26 @@ inline Real front_position(const State& s, int axis = 0, std::size_t strays = 3)
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     if (is_material(s.particles.kind[i])) c.push_back(s.particles.x[i][axis]);
   if (c.empty()) return std::numeric_limits<Real>::quiet_NaN();
-  std::sort(c.begin(), c.end(), std::greater<Real>());
   const Real gap = 2.0 * s.h;
-  std::size_t i = 0;
-  while (i + 1 < c.size()) {
-    std::size_t j = i;  // the group c[i..j]: consecutive coordinates no more than `gap` apart
-    while (j + 1 < c.size() && c[j] - c[j + 1] <= gap) ++j;
-    if (j + 1 == c.size() || j - i + 1 > strays) break;  // the bulk, or a group too large to be strays
-    i = j + 1;
+  // The walk reads the coordinates from the largest down, only until the bulk: sort the k largest (O(N log k), not
+  // a full sort at every step), and twice as many whenever the walk reaches the end of the sorted part.
+  for (std::size_t k = std::min<std::size_t>(c.size(), 64);; k = std::min(c.size(), 2 * k)) {
+    std::partial_sort(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(k), c.end(), std::greater<Real>());
+    const bool sorted = k == c.size();
+    std::size_t i = 0;
+    bool more = false;
+    while (i + 1 < c.size()) {
+      std::size_t j = i;  // the group c[i..j]: consecutive coordinates no more than `gap` apart
+      while (j + 1 < c.size() && (sorted || j + 1 < k) && c[j] - c[j + 1] <= gap) ++j;
+      if (!sorted && j + 1 < c.size() && j + 1 >= k) {  // the group may go on beyond the sorted part
+        more = true;
+        break;
+      }
+      if (j + 1 == c.size() || j - i + 1 > strays) break;  // the bulk, or a group too large to be strays
+      i = j + 1;
+    }
+    if (!more) return c[i] + 0.5 * s.dx;
   }
-  return c[i] + 0.5 * s.dx;
 }
 
 /// The material particles connected to the base (the bed line, axis 1 = base): those within `radius` of it, and
