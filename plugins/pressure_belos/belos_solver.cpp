@@ -119,6 +119,21 @@ std::string trilinos_message(const std::exception& e) {
   return best.empty() ? text : best;
 }
 
+/// `base` with the rows' positions as MueLu user data ("Coordinates", kDim columns on `map`): position(i, k) is
+/// coordinate k of local row i.
+template <class Position>
+RCP<ParameterList> with_positions(const ParameterList& base, const RCP<const Map>& map, Position position) {
+  const auto coordinates = rcp(new MV(map, kDim));
+  const std::size_t rows = map->getNodeNumElements();
+  for (int k = 0; k < kDim; ++k) {
+    auto c = coordinates->getDataNonConst(static_cast<std::size_t>(k));
+    for (std::size_t i = 0; i < rows; ++i) c[i] = position(i, k);
+  }
+  auto list = rcp(new ParameterList(base));
+  list->sublist("user data").set("Coordinates", coordinates);
+  return list;
+}
+
 }  // namespace
 
 std::shared_ptr<void> tpetra_environment(int& argc, char**& argv) {
@@ -135,7 +150,9 @@ struct BelosSolver::Impl {
   RCP<ParameterList> muelu_smoothed_coarse;
   bool repartition = false;  // muelu_params repartitions the coarse levels by the rows' positions
   int coarse_max_size = 0;
-  bool gathered_coarse = false;  // the current hierarchy's coarse levels are repartitioned
+  // the current pattern's list when its coarse levels are repartitioned: muelu_params with the rows' positions as
+  // user data (made with the pattern; null otherwise)
+  RCP<ParameterList> muelu_positioned;
   double tolerance = 0.0;
 
   // Tpetra objects for the current pattern (built on the first solve).
@@ -159,7 +176,7 @@ struct BelosSolver::Impl {
   bool has_preconditioner() const { return preconditioner || multigrid; }
   void build(const SparseSystem& A);
   bool values_changed(const SparseSystem& A) const;
-  void make_problem(const SparseSystem& A);
+  void make_problem();
   void write_values(const SparseSystem& A);
   template <class HostValues>
   void copy_values(const SparseSystem& A, const HostValues& to) const;
@@ -289,15 +306,13 @@ BelosSolver::BelosSolver(const Params& params) : impl_(std::make_unique<Impl>())
       probe->insertGlobalValues(g, Teuchos::ArrayView<const GO>(cols), Teuchos::ArrayView<const double>(vals));
     }
     probe->fillComplete();
-    ParameterList probe_params(*m.muelu_params);
-    if (m.repartition) {  // positions on a line, as a distributed system passes them
-      const auto coordinates = rcp(new Tpetra::MultiVector<double, LO, GO, Node>(probe_map, kDim));
-      auto c = coordinates->getDataNonConst(0);
-      for (LO i = 0; i < probe_n; ++i) c[static_cast<std::size_t>(i)] = static_cast<double>(g0 + i);
-      probe_params.sublist("user data").set("Coordinates", coordinates);
-    }
+    // with positions on a line where the list repartitions, as a distributed system passes them
+    const RCP<ParameterList> probe_params =
+        m.repartition ? with_positions(*m.muelu_params, probe_map,
+                                       [&](std::size_t i, int k) { return k == 0 ? static_cast<double>(g0) + i : 0.0; })
+                      : m.muelu_params;
     try {
-      muelu::create(probe, probe_params);
+      muelu::create(probe, *probe_params);
     } catch (const std::exception& e) {
       params.fail("muelu", "MueLu rejects the parameters: " + trilinos_message(e));
     }
@@ -422,34 +437,27 @@ void BelosSolver::Impl::build(const SparseSystem& A) {
   Kokkos::deep_copy(values, h_values);
   matrix = rcp(new CrsMatrix(row_map, col_map, row_ptr, entries, values));
   matrix->expertStaticFillComplete(row_map, row_map);
-  make_problem(A);
+  muelu_positioned = Teuchos::null;
+  if (repartition && A.coordinates.size() == A.n * kDim &&
+      row_map->getGlobalNumElements() > static_cast<Tpetra::global_size_t>(coarse_max_size))
+    muelu_positioned = with_positions(*muelu_params, row_map, [&](std::size_t i, int k) {
+      return A.coordinates[(first_row + i) * kDim + static_cast<std::size_t>(k)];
+    });
+  make_problem();
 }
 
 // The linear problem of the new matrix and its preconditioner (MueLu: symbolic and numeric set-up in one; Ifpack2:
 // initialize, compute() follows).
-void BelosSolver::Impl::make_problem(const SparseSystem& A) {
+void BelosSolver::Impl::make_problem() {
   problem = rcp(new Problem(matrix, X, B));
   preconditioner = Teuchos::null;
   multigrid = Teuchos::null;
   RCP<OP> prec;
   if (use_muelu) {
-    const std::size_t rows = row_map->getNodeNumElements();
-    gathered_coarse = repartition && A.coordinates.size() == A.n * kDim &&
-                      row_map->getGlobalNumElements() > static_cast<Tpetra::global_size_t>(coarse_max_size);
-    if (!muelu_smoothed_coarse) {
-      multigrid = muelu::create(matrix, *muelu_params);
-    } else if (!gathered_coarse) {
-      multigrid = muelu::create(matrix, *muelu_smoothed_coarse);
-    } else {
-      const auto coordinates = rcp(new Tpetra::MultiVector<double, LO, GO, Node>(row_map, kDim));
-      for (int k = 0; k < kDim; ++k) {
-        auto c = coordinates->getDataNonConst(static_cast<std::size_t>(k));
-        for (std::size_t i = 0; i < rows; ++i) c[i] = A.coordinates[(first_row + i) * kDim + static_cast<std::size_t>(k)];
-      }
-      ParameterList list(*muelu_params);
-      list.sublist("user data").set("Coordinates", coordinates);
-      multigrid = muelu::create(matrix, list);
-    }
+    const ParameterList& list = muelu_positioned ? *muelu_positioned
+                                : muelu_smoothed_coarse ? *muelu_smoothed_coarse
+                                                        : *muelu_params;
+    multigrid = muelu::create(matrix, list);
     prec = multigrid;
   } else if (!preconditioner_name.empty()) {
     preconditioner = Ifpack2::Factory::create<RowMatrix>(preconditioner_name, matrix);
@@ -541,8 +549,8 @@ SolveStats BelosSolver::solve(const SparseSystem& A, std::span<const Real> b, st
       // MueLu's update keeps what the muelu table's "reuse: type" says. A hierarchy whose coarse levels were moved to
       // fewer processes is built anew instead: Debian's 13.2 update of it deadlocks after some steps (one process
       // has left the update while another still builds a repartitioned level; docs/distributed.md).
-      if (m.multigrid && m.gathered_coarse)
-        m.make_problem(A);
+      if (m.multigrid && m.muelu_positioned)
+        m.make_problem();
       else if (m.multigrid)
         muelu::reuse(m.matrix, *m.multigrid);
     }  // else: same pattern and values, matrix and preconditioner are current
