@@ -56,6 +56,14 @@ def executables(specs, error):
     return out
 
 
+def executable_and_page_arguments(ap):
+    """--talus (the executables to benchmark) and --output (where the page goes), as every benchmark takes them."""
+    ap.add_argument("--talus", action="append", default=[], metavar="LABEL=PATH",
+                    help="an executable to benchmark (repeatable; default: build/bin/talus)")
+    ap.add_argument("--output", default=None, help="a page of its own (default: the block in docs/performance.md at "
+                                                   "the defaults, results/pages/ else)")
+
+
 def run_summary(exe, scene, sets, threads, processes=1):
     """Run `exe run scene --set ...` quietly in a temporary folder, on `processes` MPI processes (mpiexec) when more
     than one; (summary.json, process wall time [s])."""
@@ -111,10 +119,7 @@ def collapse_arguments(ap):
     ap.add_argument("--variants", default=d["variants"],
                     help='";"-separated settings, each a ","-separated list of --set KEY=VALUE ("default" = none), '
                          'e.g. "default;pressure_solver.preconditioner=incomplete_cholesky"')
-    ap.add_argument("--talus", action="append", default=[], metavar="LABEL=PATH",
-                    help="an executable to benchmark (repeatable; default: build/bin/talus)")
-    ap.add_argument("--output", default=None, help="a page of its own (default: the block in docs/performance.md at "
-                                                   "the defaults, results/pages/ else)")
+    executable_and_page_arguments(ap)
 
 
 def collapse_main(args, ap):
@@ -184,10 +189,7 @@ def dam_break_arguments(ap):
     ap.add_argument("--resolutions", default=d["resolutions"], help="particles across the column (2n² material)")
     ap.add_argument("--solvers", default=d["solvers"],
                     help="comma-separated pressure solvers, each TYPE[:OPTION+OPTION...], e.g. eigen:blocks=2")
-    ap.add_argument("--talus", action="append", default=[], metavar="LABEL=PATH",
-                    help="an executable to benchmark (repeatable; default: build/bin/talus)")
-    ap.add_argument("--output", default=None, help="a page of its own (default: the block in docs/performance.md at "
-                                                   "the defaults, results/pages/ else)")
+    executable_and_page_arguments(ap)
 
 
 def solver_sets(solver):
@@ -260,10 +262,7 @@ def distributed_arguments(ap):
     ap.add_argument("--resolution", type=int, default=d["resolution"],
                     help="particles across the column (256: 131,072 material particles at a = 1.999)")
     ap.add_argument("--layouts", default=d["layouts"], help="comma-separated PROCESSESxTHREADS")
-    ap.add_argument("--talus", action="append", default=[], metavar="LABEL=PATH",
-                    help="an executable to benchmark (repeatable; default: build/bin/talus)")
-    ap.add_argument("--output", default=None, help="a page of its own (default: the block in docs/performance.md at "
-                                                   "the defaults, results/pages/ else)")
+    executable_and_page_arguments(ap)
 
 
 def distributed_main(args, ap):
